@@ -14,6 +14,7 @@ grid points. The compiled kernel is :func:`netsus.sim.kernel.run_loops`
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 
@@ -26,6 +27,7 @@ from ..road.tracks import TrackPair
 from ..vehicle.full_car import (CORNERS, OUT_CG_ACC, OUT_CORNER_ACC, OUT_DEFLECTION, OUT_FORCE, OUT_TYRE_LOAD,
                                  OUT_WIDTH, FullCarParams, make_rhs, state_size)
 from . import kernel
+from ._memory import float_block
 from ._setup import DELAY_READINGS, check_run_options, tick_grid
 from .quarter_car import _controller_tables, _on_grid, trigger_array
 
@@ -47,7 +49,10 @@ class FullCarResult:
     ``heave_acceleration`` [m/s^2], ``pitch_acceleration`` and
     ``roll_acceleration`` [rad/s^2] are at the centre of gravity;
     ``corner_acceleration`` is what each accelerometer sees;
-    ``tyre_load`` is the total vertical load [N] (0 = lifted off).
+    ``tyre_load`` is the total vertical load [N] (0 = lifted off). The command u and the
+    effectiveness rho are stored once per controller tick (``tick_control``,
+    ``tick_effectiveness``, shape (4, n_ticks)) and laid on the grid when first read
+    (``control``, ``effectiveness``).
     """
     t: np.ndarray
     x: np.ndarray
@@ -59,9 +64,10 @@ class FullCarResult:
     suspension_deflection: np.ndarray
     tyre_load: np.ndarray
     static_tyre_load: np.ndarray
-    control: np.ndarray
+    tick_control: np.ndarray
     force: np.ndarray
-    effectiveness: np.ndarray
+    tick_effectiveness: np.ndarray
+    substeps: int
     travel_limit: float
     sample_period: float
     controller_period: float
@@ -73,6 +79,16 @@ class FullCarResult:
     applied_time: np.ndarray
     label: str = ""
     info: dict = field(default_factory=dict)
+
+    @functools.cached_property
+    def control(self) -> np.ndarray:
+        """u of each corner on the grid [N], shape (T, 4)."""
+        return _on_grid(self.tick_control.T, self.substeps)
+
+    @functools.cached_property
+    def effectiveness(self) -> np.ndarray:
+        """rho of each corner on the grid (its tick-start value over the tick), shape (T, 4)."""
+        return _on_grid(self.tick_effectiveness.T, self.substeps)
 
     @property
     def transmission_rate(self) -> float:
@@ -210,13 +226,14 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
     p, _ = make_rhs(vehicle)
     nx = state_size(vehicle)
     fn = kernel.run_loops if compiled else kernel.run_loops.py_func
-    OUT = np.empty((grid.n_steps + 1, OUT_WIDTH))  # filled by the kernel (numpy-allocated: huge pages)
+    # every large array of the run in one allocation, filled by the kernel (netsus.sim._memory)
+    Xb, OUT, Ub, UFb, YHb = float_block((grid.n_steps + 1, nx), (grid.n_steps + 1, OUT_WIDTH),
+                                        (4, n_ticks), (4, n_ticks), (4, n_ticks))
     X, U, UF, YH, Ys, sent, arrival, applied = fn(
         INTEGRATORS[integrator], np.zeros((1, 1)), np.zeros((1, 4)), np.zeros((1, 1)), np.zeros((4, 1)), np.zeros((4, 4)), p,
         np.zeros((1, 1)), zr, rho_tick, np.zeros(nx), substeps, tps, Tc,
         np.array([c is not None for c in ctrls]), Ad, Bd, Bdd, Cc, Dc, ridx, delay_mode, trig, tau, lost,
-        REORDER[network.reorder], OUT)
-    rep = lambda a: _on_grid(a.T, substeps)  # noqa: E731 (4, n_ticks) -> (T, 4)
+        REORDER[network.reorder], OUT, Xb, Ub, UFb, YHb)
     from ..vehicle.full_car import static_tyre_loads
 
     out = SimpleNamespace(
@@ -228,8 +245,8 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
         t=t, x=X, zr=zr, heave_acceleration=out.heave_acceleration, pitch_acceleration=out.pitch_acceleration,
         roll_acceleration=out.roll_acceleration, corner_acceleration=out.corner_acceleration,
         suspension_deflection=out.suspension_deflection, tyre_load=out.tyre_load,
-        static_tyre_load=static_tyre_loads(vehicle), control=rep(U), force=out.actuator_force,
-        effectiveness=rep(rho_tick), travel_limit=vehicle.travel_limit, sample_period=h, controller_period=Tc,
+        static_tyre_load=static_tyre_loads(vehicle), tick_control=U, force=out.actuator_force,
+        tick_effectiveness=rho_tick, substeps=substeps, travel_limit=vehicle.travel_limit, sample_period=h, controller_period=Tc,
         sent=sent, sample_value=Ys, delay=tau, lost=lost, arrival_time=arrival,
         applied_time=np.where(applied >= 0, applied * Tc, np.nan), label=label,
         info={"vehicle": vehicle.name, "road": road.describe(), "network": network.describe(),

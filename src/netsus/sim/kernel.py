@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from ..vehicle.full_car import _rhs_work, _write_outputs
+from ._memory import float_block
 
 __all__ = ["run_loops", "run_quarter_car", "trigger_decide", "TRIG_PARAMS", "compose_tick", "fill_substeps"]
 
@@ -133,7 +134,7 @@ def _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y
 
 @njit(cache=True, error_model="numpy")
 def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_sub, ticks_per_sample, Tc,
-              ctrl_on, Ad, Bd, Bdd, Cc, Dc, rho_idx, delay_mode, trig, tau, lost, reorder, OUT):
+              ctrl_on, Ad, Bd, Bdd, Cc, Dc, rho_idx, delay_mode, trig, tau, lost, reorder, OUT, X, U, UF, YH):
     """Simulate ``L`` networked loops (one per actuator) around one plant.
 
     ``plant_mode`` 0: linear plant, exact steps x <- Phi x + Gu u_f + Gw w_i
@@ -147,8 +148,12 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
 
     Per-loop arrays carry a leading loop index: rho_tick, rho_idx (L, n_ticks),
     tau, lost (L, n_samples), trig (L, 9). Controller tables are shared
-    (rho_idx indexes them). ``ctrl_on`` (L,) bool. Returns X (n_steps+1, nx),
-    U, UF, YH (L, n_ticks), and Ys, sent, arrival, applied (L, n_samples).
+    (rho_idx indexes them). ``ctrl_on`` (L,) bool. The large outputs are written into
+    caller-allocated arrays (every entry is written; see :mod:`netsus.sim._memory` for why):
+    X (n_steps+1, nx) the states, U, UF, YH (L, n_ticks) the command u, the applied force
+    u_f = rho u and the held measurement y~ of each tick, and OUT (n_steps+1, OUT_WIDTH) the
+    full car's outputs (plant_mode >= 1; unused otherwise). Returns X, U, UF, YH and
+    Ys, sent, arrival, applied (L, n_samples).
     """
     L = rho_tick.shape[0]
     n_ticks = rho_tick.shape[1]
@@ -158,10 +163,6 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
     n_samp = (n_ticks - 1) // ticks_per_sample + 1
     h = Tc * ticks_per_sample
     dt = Tc / n_sub
-    X = np.empty((n_steps + 1, nx))
-    U = np.zeros((L, n_ticks))
-    UF = np.zeros((L, n_ticks))
-    YH = np.zeros((L, n_ticks))
     Ys = np.zeros((L, n_samp))
     sent = np.zeros((L, n_samp), dtype=np.bool_)
     arrival = np.full((L, n_samp), np.inf)
@@ -390,7 +391,7 @@ def _fill_substeps(Xt, UF, w, Phi, Gu, Gw, C, Du, Dw, n_sub, X, Y):
             x0, x1, x2, x3 = y0, y1, y2, y3
 
 
-def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True):
+def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True, out=None):
     """States (and linear outputs) on the sub-step grid from the tick-start states.
 
     Inside tick n the sub-step recursion ``x <- Phi x + Gu u_f,n + Gw w_i`` (the kernel
@@ -398,7 +399,8 @@ def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True):
     are those of the sub-step recursion up to rounding (no drift: each tick restarts).
     ``rows`` are outputs ``(c, d_u, d_w)`` with ``y_i = c x_i + d_u u_f,n + d_w w_i`` (w_i of the
     sub-step starting at grid point i; the last grid point uses the last tick's u_f and the
-    last w). Returns ``(X (n_steps+1, nx), Y (n_steps+1, len(rows)))``.
+    last w). Returns ``(X (n_steps+1, nx), Y (n_steps+1, len(rows)))``, written into ``out``
+    (a pair of C-contiguous float arrays of those shapes) if given.
     """
     nx = Xt.shape[1]
     if nx != 4:
@@ -408,10 +410,11 @@ def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True):
     Dw = np.array([float(r[2]) for r in rows])
     n_sub = w.size // UF.size
     fn = _fill_substeps if compiled else _fill_substeps.py_func
-    # the outputs are allocated by numpy, not inside the compiled code: numpy asks the OS for
-    # huge pages for large arrays, which makes the first write to them several times cheaper
-    X = np.empty((w.size + 1, nx))
-    Y = np.empty((w.size + 1, len(rows)))
+    if out is None:  # numpy-allocated (huge pages for large arrays; netsus.sim._memory)
+        out = float_block((w.size + 1, nx), (w.size + 1, len(rows)))
+    X, Y = out
+    if X.shape != (w.size + 1, nx) or Y.shape != (w.size + 1, len(rows)):
+        raise ValueError(f"fill_substeps: out must have shapes {(w.size + 1, nx)} and {(w.size + 1, len(rows))}")
     fn(np.ascontiguousarray(Xt), np.ascontiguousarray(UF), np.ascontiguousarray(w), Phi,
        np.ascontiguousarray(np.ravel(Gu)), np.ascontiguousarray(np.ravel(Gw)), C, Du, Dw, n_sub, X, Y)
     return X, Y
@@ -432,11 +435,14 @@ def run_quarter_car(Phi, Gu, Gw, C1, D1, w, rho_tick, x0, n_sub, ticks_per_sampl
     fn = run_loops if compiled else run_loops.py_func
     PhiT, GuT, GwT = compose_tick(Phi, Gu, Gw, n_sub)
     n_ticks = rho_tick.shape[0]
+    nx, n_grid = x0.shape[0], w.size + 1
+    # every large array of the run in one allocation (netsus.sim._memory)
+    Xt, U, UF, YH, X, Y = float_block((n_ticks + 1, nx), (1, n_ticks), (1, n_ticks), (1, n_ticks),
+                                      (n_grid, nx), (n_grid, len(rows)))
     out = fn(0, PhiT, GuT.reshape(-1, 1), np.ascontiguousarray(GwT), C1.reshape(1, -1), np.array([[D1]]),
              np.zeros(1), np.ascontiguousarray(w.reshape(n_ticks, n_sub)), np.zeros((1, 4)),
              rho_tick.reshape(1, -1), x0, 1, ticks_per_sample, Tc, np.array([ctrl_on]), Ad, Bd, Bdd, Cc, Dc,
              rho_idx.reshape(1, -1), delay_mode, trig.reshape(1, -1), tau.reshape(1, -1), lost.reshape(1, -1),
-             reorder, np.zeros((0, 1)))
-    UF = out[2][0]
-    X, Y = fill_substeps(out[0], UF, w, Phi, Gu, Gw, rows, compiled=compiled)
+             reorder, np.zeros((0, 1)), Xt, U, UF, YH)
+    X, Y = fill_substeps(Xt, UF[0], w, Phi, Gu, Gw, rows, compiled=compiled, out=(X, Y))
     return (X,) + tuple(a[0] for a in out[1:]) + (Y,)

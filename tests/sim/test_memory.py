@@ -1,0 +1,20 @@
+"""netsus.sim._memory.float_block: views of one allocation, aligned, independent, right shapes."""
+import numpy as np
+
+from netsus.sim._memory import float_block
+
+
+def test_views_have_the_shapes_do_not_overlap_and_are_aligned():
+    shapes = [(3, 5), (7,), (1, 2), (4, 1, 3), (0,)]
+    arrays = float_block(*shapes)
+    assert [a.shape for a in arrays] == shapes
+    base = arrays[0].base
+    for a in arrays:
+        assert a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable
+        if a.size:                                 # (numpy gives empty arrays their own pointer)
+            assert a.ctypes.data % 64 == 0
+            assert a.base is base                  # one allocation
+    for k, a in enumerate(arrays):
+        a[...] = k
+    for k, a in enumerate(arrays):                  # writing one never touched another
+        assert np.all(a == k)
