@@ -65,7 +65,10 @@ def test_direct_sum_equals_brute_force_at_random_points():
     np.testing.assert_allclose(z, brute_force(r, t, "B"), rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("t0,step,m", [(0.0, 1e-3, 200_001), (3.7, 2e-3, 50_000), (0.0, 1 / 3000, 30_000)])
+# the last three fold harmonics above N/2 and onto slots 0 and N/2 (grid rate below 2 f_max), and
+# step p > 1 through the period (0.007 s = 7 duration / 60000)
+@pytest.mark.parametrize("t0,step,m", [(0.0, 1e-3, 200_001), (3.7, 2e-3, 50_000), (0.0, 1 / 3000, 30_000),
+                                       (0.0, 0.05, 3_000), (0.0, 1.0, 200), (1.0, 0.007, 20_000)])
 def test_fft_grid_equals_brute_force(t0, step, m):
     r = ISO8608Road("E", speed=15.0, duration=60.0, seed=11)
     t = t0 + np.arange(m) * step

@@ -235,18 +235,34 @@ class ISO8608Road(Road):
         return (t0, p, n_fft) if dev <= tol else None
 
     def _sum_fft(self, t: np.ndarray, t0: float, p: int, n_fft: int) -> np.ndarray:
+        """z(t0 + j p duration / N) by one inverse real FFT of length N.
+
+        With c_k the harmonic's complex amplitude at t0 and s = k mod N its slot,
+        z_j = Re sum_k c_k w^(k j p) (w = exp(2 pi i / N)) = sum_m H_m w^(m j p), where the
+        Hermitian spectrum is H_m = (S_m + conj(S_(N-m))) / 2 and S_m = sum_(s=m) c_k. The
+        inverse real FFT reads only m = 0 .. N/2: each c_k adds c_k / 2 to H_s when s <= N/2
+        and conj(c_k) / 2 to H_(N-s) when N - s <= N/2 (s = 0 adds both, to H_0).
+        """
         k = self.harmonic_index
         shift = np.mod(k * (t0 / self.duration), 1.0)   # phase of each harmonic at t0, in cycles
-        c = self.amplitudes * np.exp(1j * (self.phases + 2.0 * np.pi * shift))
+        c = 0.5 * self.amplitudes * np.exp(1j * (self.phases + 2.0 * np.pi * shift))
         slot = k % n_fft                                   # exp(2 pi i k m / N) is N-periodic in k
-        spec = (np.bincount(slot, weights=c.real, minlength=n_fft)
-                + 1j * np.bincount(slot, weights=c.imag, minlength=n_fft))
-        # Re(ifft(spec)) is the inverse real FFT of the Hermitian part (spec_m + conj(spec_-m)) / 2:
-        # half the work of the complex transform
-        herm = 0.5 * (spec + np.conj(np.roll(spec[::-1], 1)))
-        zgrid = np.fft.irfft(herm[:n_fft // 2 + 1], n=n_fft) * n_fft
+        half = n_fft // 2
+        lo = slot <= half
+        hi = (n_fft - slot <= half) | (slot == 0)
+        idx = np.concatenate([slot[lo], (n_fft - slot[hi]) % n_fft])
+        val = np.concatenate([c[lo], np.conj(c[hi])])
+        spec = np.zeros(half + 1, dtype=complex)
+        np.add.at(spec, idx, val)
+        zgrid = np.fft.irfft(spec, n=n_fft)
+        zgrid *= n_fft
         if p == 1:  # consecutive grid points: the grid itself, repeated if t spans more than a period
-            return np.tile(zgrid, -(-t.size // n_fft))[:t.size]
+            if t.size <= n_fft:
+                return zgrid[:t.size]
+            out = np.empty(t.size)
+            for s in range(0, t.size, n_fft):
+                out[s:s + n_fft] = zgrid[:min(n_fft, t.size - s)]
+            return out
         idx = (p * np.arange(t.size, dtype=np.int64)) % n_fft
         return zgrid[idx]
 

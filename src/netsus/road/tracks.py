@@ -240,15 +240,16 @@ class TrackPair:
         """
         t = np.asarray(t, dtype=float)
         behind = t < self.delay
-
-        def both(road):
-            front = np.asarray(road.elevation(t), dtype=float)
-            rear = np.asarray(road.elevation(t - self.delay), dtype=float)
-            return front, np.where(behind, np.asarray(road.elevation(0.0), dtype=float), rear)
-
-        fl, rl = both(self.left)
-        fr, rr = (fl, rl) if self.right is self.left else both(self.right)
-        return np.stack([fl, fr, rl, rr], axis=-1)
+        out = np.empty(t.shape + (4,))  # written column by column: no stacked copy
+        sides = ((self.left, 0, 2),) if self.right is self.left else ((self.left, 0, 2), (self.right, 1, 3))
+        for road, front, rear in sides:
+            out[..., front] = road.elevation(t)
+            out[..., rear] = road.elevation(t - self.delay)
+            out[..., rear][behind] = np.asarray(road.elevation(0.0), dtype=float)
+        if self.right is self.left:
+            out[..., 1] = out[..., 0]
+            out[..., 3] = out[..., 2]
+        return out
 
     def rates(self, t) -> np.ndarray:
         """Road vertical velocities under FL, FR, RL, RR [m/s] (zero for a rear wheel while t < tau)."""
