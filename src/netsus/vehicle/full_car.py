@@ -367,17 +367,25 @@ def _saturate(u, umax):
 @numba.njit(cache=True, error_model="numpy")
 def _corner_forces(x, u, zr, zr_dot, p, dF, N):
     """Suspension force changes on the body dF (4) and tyre loads N (4); returns nothing."""
-    _corner_forces_work(x, u, zr, zr_dot, p, dF, N, np.empty(4))
+    work = np.empty(12)
+    _corner_forces_work(x, u, zr, zr_dot, p, work)
+    for i in range(4):
+        dF[i] = work[i]
+        N[i] = work[4 + i]
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _corner_forces_work(x, u, zr, zr_dot, p, dF, N, d):
-    """:func:`_corner_forces` with a caller-supplied work array ``d`` (4) (no allocation)."""
+def _corner_forces_work(x, u, zr, zr_dot, p, work):
+    """:func:`_corner_forces` into a caller-supplied work array (12): dF in work[0:4], the tyre
+    loads N in work[4:8], the deflections d in work[8:12]. Indexed, never sliced: a slice is a
+    new array view, which costs reference counting on every call of the hot loop."""
     z, th, ph = x[0], x[1], x[2]
     zd, thd, phd = x[7], x[8], x[9]
     travel = p[_P_TRAVEL]
     umax = p[_P_UMAX]
     lag = p[_P_OMEGA] > 0.0
+    bump = p[_P_BUMP] > 0.0
+    liftoff = p[_P_LIFTOFF] > 0.0
     for i in range(4):
         xi = p[_P_X + i]
         yi = p[_P_Y + i]
@@ -385,30 +393,30 @@ def _corner_forces_work(x, u, zr, zr_dot, p, dF, N, d):
         zcd = zd - xi * thd + yi * phd
         di = zc - x[3 + i]
         vi = zcd - x[10 + i]
-        d[i] = di
+        work[8 + i] = di
         # asymmetric damper, written without a branch on the sign of vi (which is as often + as -,
         # so a branch is mispredicted half the time): c_comp vi + (c_reb - c_comp) max(vi, 0)
         vpos = vi if vi > 0.0 else 0.0
         f = p[_P_KS + i] * di + p[_P_KS3 + i] * di * di * di + p[_P_CCOMP + i] * vi \
             + (p[_P_CREB + i] - p[_P_CCOMP + i]) * vpos
-        if p[_P_BUMP] > 0.0:
+        if bump:
             e = abs(di) - travel
             if e > 0.0:
                 fb = p[_P_KBS] * e + p[_P_KBS3] * e * e * e
                 f += fb if di > 0.0 else -fb
         fa = x[14 + i] if lag else _saturate(u[i], umax)
-        dF[i] = -f + fa
+        work[i] = -f + fa
         n = p[_P_N0 + i] - p[_P_KT + i] * (x[3 + i] - zr[i]) - p[_P_CT + i] * (x[10 + i] - zr_dot[i])
-        if p[_P_LIFTOFF] > 0.0 and n < 0.0:
+        if liftoff and n < 0.0:
             n = 0.0
-        N[i] = n
+        work[4 + i] = n
     # anti-roll bars: front pair (0, 1), rear pair (2, 3)
-    fa_f = p[_P_ARB_F] * (d[0] - d[1])
-    fa_r = p[_P_ARB_R] * (d[2] - d[3])
-    dF[0] -= fa_f
-    dF[1] += fa_f
-    dF[2] -= fa_r
-    dF[3] += fa_r
+    fa_f = p[_P_ARB_F] * (work[8] - work[9])
+    fa_r = p[_P_ARB_R] * (work[10] - work[11])
+    work[0] -= fa_f
+    work[1] += fa_f
+    work[2] -= fa_r
+    work[3] += fa_r
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -424,24 +432,23 @@ def _rhs(x, u, zr, zr_dot, p, out):
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _rhs_work(x, u, zr, zr_dot, p, out, work):
-    """:func:`_rhs` with a caller-supplied work array (12 floats): no allocation in a hot loop."""
-    dF = work[0:4]
-    N = work[4:8]
-    _corner_forces_work(x, u, zr, zr_dot, p, dF, N, work[8:12])  # views, no copies
+    """:func:`_rhs` with a caller-supplied work array (12 floats, laid out as in
+    :func:`_corner_forces_work`): no allocation in a hot loop."""
+    _corner_forces_work(x, u, zr, zr_dot, p, work)
     sF = 0.0
     sMy = 0.0
     sMx = 0.0
     for i in range(4):
-        sF += dF[i]
-        sMy -= p[_P_X + i] * dF[i]
-        sMx += p[_P_Y + i] * dF[i]
+        sF += work[i]
+        sMy -= p[_P_X + i] * work[i]
+        sMx += p[_P_Y + i] * work[i]
     for k in range(7):
         out[k] = x[7 + k]
     out[7] = sF / p[_P_M]
     out[8] = sMy / p[_P_IYY]
     out[9] = sMx / p[_P_IXX]
     for i in range(4):
-        out[10 + i] = ((N[i] - p[_P_N0 + i]) - dF[i]) / p[_P_MU + i]
+        out[10 + i] = ((work[4 + i] - p[_P_N0 + i]) - work[i]) / p[_P_MU + i]
     if p[_P_OMEGA] > 0.0:
         umax = p[_P_UMAX]
         for i in range(4):
