@@ -18,3 +18,19 @@ def test_views_have_the_shapes_do_not_overlap_and_are_aligned():
         a[...] = k
     for k, a in enumerate(arrays):                  # writing one never touched another
         assert np.all(a == k)
+
+
+def test_all_finite_against_the_elementwise_check():
+    from netsus.sim._setup import all_finite
+
+    rng = np.random.default_rng(0)
+    for bad in (np.nan, np.inf, -np.inf):
+        a = rng.standard_normal((50, 4))
+        assert all_finite(a)
+        a[17, 2] = bad
+        assert not all_finite(a)
+    huge = np.full(10, 1e308)                      # finite, but the sum overflows
+    with np.errstate(over="ignore"):
+        assert all_finite(huge) and not np.isfinite(huge.sum())
+    mixed = np.array([np.inf, -np.inf, 1.0])       # the sum is NaN, not inf
+    assert not all_finite(mixed)

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import _validate as v
 
-__all__ = ["DELAY_READINGS", "check_run_options", "TickGrid", "tick_grid", "road_on_grid"]
+__all__ = ["DELAY_READINGS", "check_run_options", "TickGrid", "tick_grid", "road_on_grid", "all_finite"]
 
 # how eta(t) of the delayed controller-state term is read -> the kernel's code
 DELAY_READINGS = {"packet": 0, "subinterval": 1}
@@ -70,6 +70,15 @@ def tick_grid(duration: float, controller_rate: float, substeps: int, sample_per
                     n_steps=n_steps, t=_times(n_steps + 1, dt))
 
 
+def all_finite(a: np.ndarray) -> bool:
+    """True if every entry of ``a`` is finite. A finite sum proves it (NaN and inf propagate
+    through the sum); only a sum that overflows needs the element-wise check: one pass over a
+    long array and no temporary, instead of two."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(a, axis=None)
+    return bool(np.isfinite(total) or np.all(np.isfinite(a)))
+
+
 def road_on_grid(road, grid: TickGrid, extend: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(zr [m] on ``grid.t``, w [m/s] = its slope on each step): the road linear between grid points.
 
@@ -77,7 +86,7 @@ def road_on_grid(road, grid: TickGrid, extend: bool = False) -> tuple[np.ndarray
     at the last grid point); ``w[:-1]`` is then the slope array itself.
     """
     zr = np.asarray(road.elevation(grid.t), dtype=float)
-    if zr.shape != grid.t.shape or not np.all(np.isfinite(zr)):
+    if zr.shape != grid.t.shape or not all_finite(zr):
         raise ValueError("road.elevation(t) must return finite heights [m], one per time point")
     n = zr.size - 1
     w = np.empty(n + 1 if extend else n)

@@ -28,7 +28,7 @@ from ..vehicle.full_car import (CORNERS, OUT_CG_ACC, OUT_CORNER_ACC, OUT_DEFLECT
                                  OUT_WIDTH, FullCarParams, make_rhs, state_size)
 from . import kernel
 from ._memory import float_block
-from ._setup import DELAY_READINGS, check_run_options, tick_grid
+from ._setup import DELAY_READINGS, all_finite, check_run_options, tick_grid
 from .quarter_car import _controller_tables, _on_grid, trigger_array
 
 __all__ = ["simulate_full_car", "FullCarResult"]
@@ -182,7 +182,7 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
     grid = tick_grid(duration, controller_rate, substeps, h)
     Tc, tps, n_ticks, dt, t = grid.controller_period, grid.ticks_per_sample, grid.n_ticks, grid.dt, grid.t
     zr = np.ascontiguousarray(road.elevations(t), dtype=float)
-    if zr.shape != (t.size, 4) or not np.all(np.isfinite(zr)):
+    if zr.shape != (t.size, 4) or not all_finite(zr):
         raise ValueError("the track pair must return finite heights [m] of shape (T, 4)")
     t_tick = grid.t_tick
     rho_tick = np.ascontiguousarray(np.array([f.effectiveness(t_tick) for f in faults], dtype=float))
