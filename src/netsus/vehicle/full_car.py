@@ -323,7 +323,11 @@ _P_M, _P_IYY, _P_IXX, _P_TRAVEL, _P_KBS, _P_KBS3, _P_UMAX, _P_OMEGA, _P_LIFTOFF,
     _P_ARB_F, _P_ARB_R = range(12)
 # per-corner blocks of 4
 _P_X, _P_Y, _P_MU, _P_KS, _P_KS3, _P_CCOMP, _P_CREB, _P_KT, _P_CT, _P_N0 = (12 + 4 * k for k in range(10))
-_P_SIZE = 12 + 4 * 10
+# reciprocals of the masses and inertias: the right-hand side multiplies instead of dividing
+# (a division on each Runge-Kutta stage's critical path; about 2-3 % of the full-car kernel)
+_P_INV_M, _P_INV_IYY, _P_INV_IXX = 52, 53, 54
+_P_INV_MU = 55
+_P_SIZE = 59
 
 
 def pack_parameters(params: FullCarParams) -> np.ndarray:
@@ -351,6 +355,8 @@ def pack_parameters(params: FullCarParams) -> np.ndarray:
     }
     for start, vals in blocks.items():
         p[start:start + 4] = vals
+    p[_P_INV_M], p[_P_INV_IYY], p[_P_INV_IXX] = 1.0 / p[_P_M], 1.0 / p[_P_IYY], 1.0 / p[_P_IXX]
+    p[_P_INV_MU:_P_INV_MU + 4] = 1.0 / p[_P_MU:_P_MU + 4]
     return p
 
 
@@ -444,11 +450,11 @@ def _rhs_work(x, u, zr, zr_dot, p, out, work):
         sMx += p[_P_Y + i] * work[i]
     for k in range(7):
         out[k] = x[7 + k]
-    out[7] = sF / p[_P_M]
-    out[8] = sMy / p[_P_IYY]
-    out[9] = sMx / p[_P_IXX]
+    out[7] = sF * p[_P_INV_M]
+    out[8] = sMy * p[_P_INV_IYY]
+    out[9] = sMx * p[_P_INV_IXX]
     for i in range(4):
-        out[10 + i] = ((work[4 + i] - p[_P_N0 + i]) - work[i]) / p[_P_MU + i]
+        out[10 + i] = ((work[4 + i] - p[_P_N0 + i]) - work[i]) * p[_P_INV_MU + i]
     if p[_P_OMEGA] > 0.0:
         umax = p[_P_UMAX]
         for i in range(4):
