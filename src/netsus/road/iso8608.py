@@ -229,7 +229,11 @@ class ISO8608Road(Road):
         if p == 0:
             return None
         h_grid = p * self.duration / n_fft
-        dev = float(np.max(np.abs(t - (t0 + np.arange(m) * h_grid))))
+        g = np.arange(m, dtype=float)  # t0 + j h_grid - t, in place (one temporary, not four)
+        g *= h_grid
+        g += t0
+        g -= t
+        dev = max(float(g.max()), -float(g.min()))
         scale = max(abs(t0), abs(float(t[-1])), self.duration)
         tol = max(8.0 * np.finfo(float).eps * scale, _GRID_TOL_M / max(self._slope_bound, 1e-300))
         return (t0, p, n_fft) if dev <= tol else None
