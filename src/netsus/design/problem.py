@@ -229,6 +229,55 @@ class AnalysisOptions:
             raise ValueError(f"analysis.delay_points = {self.delay_points} must be >= 1")
 
 
+#: gain factors method "sound" tries, in order, when its candidate is not certified
+SOUND_BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
+SOUND_ROUTES = ("lqg", "direct")
+
+
+@dataclass(frozen=True)
+class SoundOptions:
+    """How method "sound" finds its candidate before the proof (docs/design-sound.md).
+
+    route : "lqg" (default): continuous LQG/H2 with a Pade delay, balanced truncation, search
+        on the exact sampled-data grid (``sound_lqg``); "direct": fixed-order tuning of the
+        exact sampled-data cost by SLSQP from a tick-rate LQG (``sound_direct``,
+        docs/design-sound-direct.md)
+    order : controller order of the direct route, an integer >= 1 (default 7)
+    gain_limit : direct route only: |K(j 2 pi f)| <= gain_limit [N/(m/s^2)] at f = 0, 0.05 and
+        0.1 Hz (keeps held samples from drifting the travel); 0 = no limit (default 200)
+    maxiter : SLSQP iterations of the direct route, >= 1 (default 300)
+    start : a controller file (DOFController JSON) used as the candidate instead of either
+        search; a relative path is read from the problem file's folder
+    backoff : gain factors alpha in (0, 1], tried in order (u -> alpha u) until the candidate
+        meets the exact checks and the certificate holds (default 1, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
+    """
+
+    route: str = "lqg"
+    order: int = 7
+    gain_limit: float = 200.0
+    maxiter: int = 300
+    start: str | None = None
+    backoff: tuple[float, ...] = SOUND_BACKOFF
+
+    def __post_init__(self) -> None:
+        if self.route not in SOUND_ROUTES:
+            raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
+        for name, lo in (("order", 1), ("maxiter", 1)):
+            val = getattr(self, name)
+            if isinstance(val, bool) or int(val) != val or val < lo:
+                raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")
+            object.__setattr__(self, name, int(val))
+        object.__setattr__(self, "gain_limit", v.in_range("sound.gain_limit", self.gain_limit, 0.0, np.inf,
+                                                          "N/(m/s^2)"))
+        alphas = tuple(float(a) for a in self.backoff)
+        if not alphas or any(not (0.0 < a <= 1.0) for a in alphas):
+            raise ValueError(f"sound.backoff = {list(self.backoff)!r} must be a non-empty list of gain factors "
+                             "in (0, 1]")
+        object.__setattr__(self, "backoff", alphas)
+        if self.start is not None and not isinstance(self.start, str):
+            raise ValueError(f"sound.start = {self.start!r} must be a path to a controller JSON file")
+
+
 @dataclass(frozen=True)
 class DesignProblem:
     """Everything a design or an analysis needs (see the module docstring)."""
@@ -244,6 +293,7 @@ class DesignProblem:
     plant_parameter_set: str = "viadero2022"
     plant_overrides: tuple[tuple[str, float], ...] = ()
     objective_spec: ObjectiveSpec = field(default_factory=ObjectiveSpec)   # weights/limits of "comfort"
+    sound: SoundOptions = field(default_factory=SoundOptions)             # how method "sound" searches
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -301,11 +351,12 @@ class DesignProblem:
                           **({"spec": self.objective_spec.to_dict()} if self.objective == "comfort" else {})},
             "solver": {**dataclasses.asdict(self.solver), "lemma2_scalars": list(self.solver.lemma2_scalars)},
             "analysis": dataclasses.asdict(self.analysis),
+            "sound": {**dataclasses.asdict(self.sound), "backoff": list(self.sound.backoff)},
         }
 
 
 _SECTIONS = {"network": NetworkSpec, "trigger": TriggerSpec, "faults": FaultSpec,
-             "solver": SolverOptions, "analysis": AnalysisOptions}
+             "solver": SolverOptions, "analysis": AnalysisOptions, "sound": SoundOptions}
 
 
 def _section(cls, name: str, data: dict):
@@ -316,14 +367,17 @@ def _section(cls, name: str, data: dict):
     if unknown:
         raise ValueError(f"[{name}] has unknown key(s) {sorted(unknown)}; allowed: {sorted(known)}")
     kw = dict(data)
-    for key in ("vertices", "lemma2_scalars"):
+    for key in ("vertices", "lemma2_scalars", "backoff"):
         if key in kw:
             kw[key] = tuple(kw[key])
     return cls(**kw)
 
 
-def problem_from_dict(data: dict, name: str = "problem") -> DesignProblem:
-    """Build a :class:`DesignProblem` from the TOML structure (see ``examples/paper/problem.toml``)."""
+def problem_from_dict(data: dict, name: str = "problem", base_dir=None) -> DesignProblem:
+    """Build a :class:`DesignProblem` from the TOML structure (see ``examples/paper/problem.toml``).
+
+    ``base_dir``: the folder a relative ``[sound] start`` path is read from (the problem file's).
+    """
     allowed = {"name", "plant", "objective", *_SECTIONS}
     unknown = set(data) - allowed
     if unknown:
@@ -332,6 +386,14 @@ def problem_from_dict(data: dict, name: str = "problem") -> DesignProblem:
     pset = plant_tbl.pop("parameter_set", "viadero2022")
     plant = quarter_car(pset, **plant_tbl)
     kw = {k: _section(cls, k, data[k]) for k, cls in _SECTIONS.items() if k in data}
+    snd = kw.get("sound")
+    if snd is not None and snd.start is not None:
+        start = Path(snd.start)
+        if not start.is_absolute() and base_dir is not None:
+            start = Path(base_dir) / start
+        if not start.is_file():
+            raise ValueError(f"[sound] start = {snd.start!r}: controller file {str(start)!r} does not exist")
+        kw["sound"] = dataclasses.replace(snd, start=str(start))
     obj = data.get("objective", "paper")
     spec = ObjectiveSpec()
     if isinstance(obj, dict):
@@ -357,7 +419,7 @@ def load_problem(path) -> DesignProblem:
             data = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"problem file {str(p)!r} is not valid TOML: {exc}") from None
-    return problem_from_dict(data, name=p.stem)
+    return problem_from_dict(data, name=p.stem, base_dir=p.parent)
 
 
 def paper_problem() -> DesignProblem:

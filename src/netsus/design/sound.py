@@ -7,13 +7,17 @@
    rho and constant delay (``sound_tune.CostModel``); the grid point with the best worst-case
    Wk improvement that meets the RMS budgets, is never worse than passive and is
    lifted-stable wins. If none does, the first attempt's order-2 tuning (``sound_tune``).
+   With ``[sound] route = "direct"`` (``problem.sound``, :class:`~netsus.design.problem.SoundOptions`)
+   the candidate is instead a fixed-order controller tuned by SLSQP on the exact sampled-data cost,
+   RMS budgets as constraints and a low-frequency gain limit (:func:`direct_candidate`,
+   docs/design-sound-direct.md); with ``[sound] start = FILE`` it is that controller file.
 2. **Proof** (``switched.certify_switched``, ``lyapunov="age"``): the tick-rate switched-system LMI
    (Lyapunov matrices indexed by the held-sample age, one LMI per admissible age transition of the
    FIFO/drop-stale hold and per rho vertex): exponential stability and
    ``||z||_2 <= gamma ||w||_2`` for every delay pattern, trigger, loss pattern with at most
    ``max_missed`` consecutive undelivered samples, FIFO/drop-stale, and time-varying rho.
 3. **Back-off**: if the candidate fails the exact checks or the certificate, its gain is
-   scaled (``u -> alpha u``, alpha from ``BACKOFF``); if no alpha works,
+   scaled (``u -> alpha u``, alpha from ``[sound] backoff``, default ``BACKOFF``); if no alpha works,
    :class:`InfeasibleError` says why. An uncertified controller is never returned.
 
 The first attempt's delay-system LMI stays available as ``sound_lmi`` / :func:`certify`.
@@ -29,13 +33,21 @@ import numpy as np
 
 from ..control import ControllerMatrices, DOFController
 from .errors import InfeasibleError
+from .problem import SOUND_BACKOFF, SoundOptions
 from .registry import MethodOutput, register_method
 from .sound_tune import CostModel, tune
 
 __all__ = ["sound_design", "certify", "BACKOFF", "SOUND_ASSUMPTIONS", "trigger_statement"]
 
-#: gain factors tried, in order, when the tuned controller is not certified
-BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
+#: gain factors tried, in order, when the tuned controller is not certified (``[sound] backoff``)
+BACKOFF = SOUND_BACKOFF
+
+# the direct route's start: the tick-rate LQG at the smallest delay with these weights (RMS travel
+# multiplier and sensor noise intensity [(m/s^2)^2 s]), found in the diagnosis of
+# docs/design-sound-direct.md (``examples/sound/direct.py diagnose``)
+DIRECT_START_WEIGHTS = {"travel": 1.13, "tyre": 0.0}
+DIRECT_START_NOISE = 0.05
+DIRECT_GAIN_LIMIT_HZ = (0.0, 0.05, 0.1)
 
 SOUND_ASSUMPTIONS = [
     "Linear quarter car (eq. 2, Table I); actuator force held over each 400 Hz controller tick (ZOH), "
@@ -97,9 +109,28 @@ def switched_trigger_statement(max_missed: int) -> dict:
             "loss": f"certified for at most {max_missed} consecutive undelivered samples"}
 
 
-def sound_design(problem, *, order: int = 6, controller: DOFController | None = None, backoff=BACKOFF,
+def direct_candidate(problem, opts: SoundOptions) -> tuple[ControllerMatrices, dict]:
+    """The direct route's candidate: SLSQP on the exact sampled-data cost (``sound_direct.DirectCost``,
+    RMS budgets as constraints, |K| <= ``opts.gain_limit`` at DIRECT_GAIN_LIMIT_HZ) from the
+    tick-rate LQG at the smallest delay truncated to ``opts.order`` (docs/design-sound-direct.md)."""
+    from .sound_direct import DirectCost, direct_tune, lti_lqg, truncate_discrete
+
+    gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
+    cost = DirectCost(problem, margin=0.999, gain_limit=gl)
+    full = lti_lqg(problem, min(cost.delays), dict(DIRECT_START_WEIGHTS), DIRECT_START_NOISE)
+    start = truncate_discrete(*full, opts.order)
+    ctrl, info = direct_tune(problem, start, cost=cost, maxiter=opts.maxiter, method="slsqp")
+    summary = cost.summary(*info["discrete"])
+    return ctrl, {"search": f"sound_direct (SLSQP on the exact sampled-data cost, order {opts.order}, "
+                            f"|K| <= {opts.gain_limit:g} N/(m/s^2) at {list(DIRECT_GAIN_LIMIT_HZ)} Hz)",
+                  "evaluations": info.get("evaluations"), "worst_wk_pct_tuned": summary.get("worst_wk_pct")}
+
+
+def sound_design(problem, *, order: int = 6, controller: DOFController | None = None, backoff=None,
                  max_missed: int = 0, search_options: dict | None = None):
-    """Performance first (``sound_lqg.search``), then proof (``switched.certify_switched``), then back-off.
+    """Performance first (``problem.sound.route``: ``sound_lqg.search`` or :func:`direct_candidate`; or
+    the controller file ``problem.sound.start``), then proof (``switched.certify_switched``), then back-off
+    over ``backoff`` (default ``problem.sound.backoff``).
 
     Returns ``(DOFController, gamma, info)``; raises :class:`InfeasibleError` when no gain factor gives a
     controller that meets the RMS budgets, is never worse than passive on the grid and is certified.
@@ -107,10 +138,16 @@ def sound_design(problem, *, order: int = 6, controller: DOFController | None = 
     from .sound_lqg import evaluate, search
 
     t0 = time.perf_counter()
+    opts = getattr(problem, "sound", None) or SoundOptions()
+    backoff = opts.backoff if backoff is None else tuple(backoff)
     spec_problem = problem if problem.objective == "comfort" else problem.replace(objective="comfort")
     cm = CostModel(spec_problem)
     tinfo: dict = {}
-    if controller is None:
+    if controller is None and opts.start is not None:
+        controller = DOFController.load(opts.start)
+    if controller is None and opts.route == "direct":
+        base, tinfo = direct_candidate(spec_problem, opts)
+    elif controller is None:
         best, trials = search(spec_problem, order=order, cm=cm, **(search_options or {}))
         tinfo = {"search": "sound_lqg (LQG + Pade delay, balanced truncation, exact sampled-data grid)",
                  "trials": len(trials)}
@@ -124,7 +161,7 @@ def sound_design(problem, *, order: int = 6, controller: DOFController | None = 
             tinfo.update({k: v for k, v in best[1].items() if k != "rows"})
     else:
         base = controller.at(1.0)
-        tinfo = {"given": controller.name}
+        tinfo = {"given": controller.name, **({"start_file": opts.start} if opts.start else {})}
     tried = []
     for alpha in backoff:
         m = scaled(base, alpha)
@@ -152,7 +189,8 @@ def sound_design(problem, *, order: int = 6, controller: DOFController | None = 
                 "trigger_coverage": switched_trigger_statement(max_missed), "assumptions": SOUND_ASSUMPTIONS,
                 "margins": cert.margins, "n_solves": None, "lmi_sizes": [cert.lmi_size] * cert.n_lmis,
                 "n_variables": cert.n_variables, "solve_seconds": cert.solve_seconds}
-        out = DOFController((m,), (1.0,), name=f"sound (LQG/H2 comfort, order {m.order}, gain factor {alpha:g})",
+        route = "given" if "given" in tinfo else ("direct" if opts.route == "direct" else "LQG/H2 comfort")
+        out = DOFController((m,), (1.0,), name=f"sound ({route}, order {m.order}, gain factor {alpha:g})",
                             info={"method": "sound", "gamma": cert.gamma, "assumptions": SOUND_ASSUMPTIONS,
                                   "units": "input y [m/s^2], output u [N]"})
         return out, cert.gamma, info

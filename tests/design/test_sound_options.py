@@ -1,0 +1,97 @@
+"""``[sound]`` options: parsing with clear errors, and how sound_design uses route, start and backoff.
+
+The certificate and the exact checks are stubbed here (they are tested against the lifted check
+and simulation in test_sound.py / test_switched.py): these tests check the plumbing only.
+"""
+import types
+
+import numpy as np
+import pytest
+
+from netsus.control import ControllerMatrices, DOFController
+from netsus.design import InfeasibleError, paper_problem
+from netsus.design import sound as sound_mod
+from netsus.design import sound_lqg
+from netsus.design.problem import SoundOptions, load_problem, problem_from_dict
+
+
+def sky(c):
+    return DOFController((ControllerMatrices(A=np.array([[-np.pi]]), B=np.array([[1.0]]), C=np.array([[-c]])),),
+                         (1.0,), name=f"sky {c:g}")
+
+
+@pytest.mark.parametrize("table,match", [
+    ({"route": "lqr"}, "sound.route = 'lqr' is not known"),
+    ({"order": 0}, "sound.order = 0 must be an integer >= 1"),
+    ({"maxiter": 2.5}, "sound.maxiter = 2.5 must be an integer"),
+    ({"backoff": []}, "non-empty list of gain factors in \\(0, 1\\]"),
+    ({"backoff": [0.5, 1.5]}, "gain factors in \\(0, 1\\]"),
+    ({"gain_limit": -1.0}, "sound.gain_limit = -1 N/\\(m/s\\^2\\) is outside"),
+    ({"start": "no-such-file.json"}, "does not exist"),
+    ({"colour": "red"}, "unknown key"),
+])
+def test_bad_sound_options_fail_clearly(table, match):
+    with pytest.raises(ValueError, match=match):
+        problem_from_dict({"sound": table})
+
+
+def test_defaults_and_start_path_relative_to_the_problem_file(tmp_path):
+    assert problem_from_dict({}).sound == SoundOptions()
+    sky(100.0).save(tmp_path / "start.json")
+    (tmp_path / "p.toml").write_text('[sound]\nstart = "start.json"\nbackoff = [0.8, 0.4]\n')
+    p = load_problem(tmp_path / "p.toml")
+    assert p.sound.start == str(tmp_path / "start.json") and p.sound.backoff == (0.8, 0.4)
+    assert p.to_dict()["sound"]["backoff"] == [0.8, 0.4]
+
+
+@pytest.fixture
+def stubs(monkeypatch):
+    """Exact checks always pass; the certificate holds only for a gain |C| <= 60 (records the gains)."""
+    seen = []
+
+    def evaluate(cm, m, problem):
+        return {"ok": True, "stable": True, "worst_wk_pct": 1.0, "lifted_radius": 0.5, "rows": []}
+
+    def certify(problem, m, max_missed):
+        gain = float(abs(m.C[0, 0] * m.B[0, 0]))
+        seen.append(gain)
+        ok = gain <= 60.0 + 1e-9
+        return types.SimpleNamespace(certified=ok, gamma=25.0 if ok else None, status="certified" if ok else "x",
+                                     message="stub", margins={}, lmi_size=1, n_lmis=1, n_variables=1,
+                                     solve_seconds=0.0, to_dict=lambda: {"stub": True})
+
+    monkeypatch.setattr(sound_lqg, "evaluate", evaluate)
+    monkeypatch.setattr(sound_mod, "_certify_switched", certify)
+    return seen
+
+
+def test_start_file_and_backoff_from_the_problem(tmp_path, stubs):
+    sky(100.0).save(tmp_path / "start.json")
+    p = paper_problem().replace(sound=SoundOptions(start=str(tmp_path / "start.json"), backoff=(0.9, 0.6, 0.3)))
+    ctrl, gamma, info = sound_mod.sound_design(p)
+    assert stubs == pytest.approx([90.0, 60.0])            # tried in the problem's order, stopped at the first
+    assert info["alpha"] == 0.6 and gamma == 25.0
+    assert info["tuning"]["start_file"] == str(tmp_path / "start.json")
+    assert ctrl.at(1.0).C[0, 0] * ctrl.at(1.0).B[0, 0] == pytest.approx(-60.0)
+
+
+def test_direct_route_never_returns_an_uncertified_controller(monkeypatch, stubs):
+    calls = []
+
+    def candidate(problem, opts):
+        calls.append(opts)
+        return sky(200.0).at(1.0), {"search": "stub"}
+
+    monkeypatch.setattr(sound_mod, "direct_candidate", candidate)
+    p = paper_problem().replace(sound=SoundOptions(route="direct", order=5, backoff=(1.0, 0.5)))
+    with pytest.raises(InfeasibleError, match="no gain factor"):
+        sound_mod.sound_design(p)                           # gains 200 and 100: never certified
+    assert stubs == pytest.approx([200.0, 100.0]) and calls[0].order == 5
+
+
+def test_direct_route_backs_off_to_the_first_certified_gain(monkeypatch, stubs):
+    monkeypatch.setattr(sound_mod, "direct_candidate", lambda problem, opts: (sky(200.0).at(1.0), {"search": "stub"}))
+    p = paper_problem().replace(sound=SoundOptions(route="direct", backoff=(0.5, 0.25)))
+    ctrl, gamma, info = sound_mod.sound_design(p)
+    assert stubs == pytest.approx([100.0, 50.0]) and info["alpha"] == 0.25
+    assert "direct" in ctrl.name
