@@ -31,11 +31,12 @@ def test_tick_states_and_fill_match_the_substep_recursion(S, compiled):
     Xt = np.array(Xt)
     np.testing.assert_allclose(Xt, X_ref[::S], rtol=0, atol=1e-12 * np.abs(X_ref).max())
     c, du, dw = rng.standard_normal(4), 0.3, -1.7
-    X, Y = fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=((c, du, dw),), compiled=compiled)
+    X, Y = fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=((c, du, dw), (c, du, dw, 1234.5)), compiled=compiled)
     np.testing.assert_allclose(X, X_ref, rtol=0, atol=1e-12 * np.abs(X_ref).max())
     uf_grid = np.append(np.repeat(UF, S), UF[-1])
     w_grid = np.append(w, w[-1])
     np.testing.assert_allclose(Y[:, 0], X_ref @ c + du * uf_grid + dw * w_grid, rtol=0, atol=1e-11)
+    np.testing.assert_array_equal(Y[:, 1], Y[:, 0] + 1234.5)     # the constant is added last
 
 
 def test_fill_rejects_other_state_sizes():

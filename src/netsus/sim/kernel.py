@@ -362,7 +362,7 @@ def compose_tick(Phi, Gu, Gw, n_sub):
 
 
 @njit(cache=True, error_model="numpy")
-def _fill_substeps(Xt, UF, w, Phi, Gu, Gw, C, Du, Dw, n_sub, X, Y):
+def _fill_substeps(Xt, UF, w, Phi, Gu, Gw, C, Du, Dw, Y0, n_sub, X, Y):
     """Sub-step recursion of a 4-state plant inside every tick, written out on scalars (numba
     does not unroll the 4 x 4 loops; this runs about 3x faster than the loop form)."""
     n_ticks = UF.shape[0]
@@ -383,7 +383,7 @@ def _fill_substeps(Xt, UF, w, Phi, Gu, Gw, C, Du, Dw, n_sub, X, Y):
             X[i, 2] = x2
             X[i, 3] = x3
             for r in range(m):
-                Y[i, r] = Du[r] * uf + Dw[r] * wi + C[r, 0] * x0 + C[r, 1] * x1 + C[r, 2] * x2 + C[r, 3] * x3
+                Y[i, r] = (Du[r] * uf + Dw[r] * wi + C[r, 0] * x0 + C[r, 1] * x1 + C[r, 2] * x2 + C[r, 3] * x3) + Y0[r]
             y0 = Gu[0] * uf + Gw[0] * wi + p00 * x0 + p01 * x1 + p02 * x2 + p03 * x3
             y1 = Gu[1] * uf + Gw[1] * wi + p10 * x0 + p11 * x1 + p12 * x2 + p13 * x3
             y2 = Gu[2] * uf + Gw[2] * wi + p20 * x0 + p21 * x1 + p22 * x2 + p23 * x3
@@ -397,7 +397,8 @@ def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True, out=None):
     Inside tick n the sub-step recursion ``x <- Phi x + Gu u_f,n + Gw w_i`` (the kernel
     docstring's step 4) restarts from the kernel's tick-start state x_n, so the grid states
     are those of the sub-step recursion up to rounding (no drift: each tick restarts).
-    ``rows`` are outputs ``(c, d_u, d_w)`` with ``y_i = c x_i + d_u u_f,n + d_w w_i`` (w_i of the
+    ``rows`` are outputs ``(c, d_u, d_w[, y_0])`` with ``y_i = (c x_i + d_u u_f,n + d_w w_i) + y_0``
+    (y_0 a constant, default 0, added last; w_i of the
     sub-step starting at grid point i; the last grid point uses the last tick's u_f and the
     last w). Returns ``(X (n_steps+1, nx), Y (n_steps+1, len(rows)))``, written into ``out``
     (a pair of C-contiguous float arrays of those shapes) if given.
@@ -408,6 +409,7 @@ def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True, out=None):
     C = np.array([np.asarray(r[0], dtype=float).reshape(nx) for r in rows]).reshape(len(rows), nx)
     Du = np.array([float(r[1]) for r in rows])
     Dw = np.array([float(r[2]) for r in rows])
+    Y0 = np.array([float(r[3]) if len(r) > 3 else 0.0 for r in rows])
     n_sub = w.size // UF.size
     fn = _fill_substeps if compiled else _fill_substeps.py_func
     if out is None:  # numpy-allocated (huge pages for large arrays; netsus.sim._memory)
@@ -416,7 +418,7 @@ def fill_substeps(Xt, UF, w, Phi, Gu, Gw, rows=(), compiled=True, out=None):
     if X.shape != (w.size + 1, nx) or Y.shape != (w.size + 1, len(rows)):
         raise ValueError(f"fill_substeps: out must have shapes {(w.size + 1, nx)} and {(w.size + 1, len(rows))}")
     fn(np.ascontiguousarray(Xt), np.ascontiguousarray(UF), np.ascontiguousarray(w), Phi,
-       np.ascontiguousarray(np.ravel(Gu)), np.ascontiguousarray(np.ravel(Gw)), C, Du, Dw, n_sub, X, Y)
+       np.ascontiguousarray(np.ravel(Gu)), np.ascontiguousarray(np.ravel(Gw)), C, Du, Dw, Y0, n_sub, X, Y)
     return X, Y
 
 

@@ -245,15 +245,14 @@ def simulate(vehicle: QuarterCar, road, duration: float, *, controller: DOFContr
     delay_mode = DELAY_READINGS[delay_reading] if has_delay else -1
     x0 = np.zeros(4) if x0 is None else np.asarray(x0, dtype=float).reshape(4)
     rows = ((vehicle.C1[0], D1, 0.0),
-            (vehicle.C_tyre[0], 0.0, vehicle.tyre_damping))
+            (vehicle.C_tyre[0], 0.0, vehicle.tyre_damping, vehicle.static_tyre_load))
     X, U, UF, YH, Ys, sent, arrival, applied, Y = kernel.run_quarter_car(
         Phi, Gu, Gw, C1, D1, w, rho_tick, x0, substeps, tps, Tc,
         controller is not None, Ad, Bd, Bdd, Cc, Dc, ridx, delay_mode,
         trig, tau, lost, REORDER[network.reorder], compiled=compiled, rows=rows)
     w_grid = w_ext
     acc = Y[:, 0]
-    tyre = Y[:, 1]
-    tyre += vehicle.static_tyre_load
+    tyre = Y[:, 1]  # total tyre load: the static load is the row's constant
     applied_time = np.where(applied >= 0, applied * Tc, np.nan)
     return QuarterCarResult(
         t=t, x=X, zr=zr, w=w_grid, sprung_acceleration=acc, tick_held=YH, tick_control=U, tick_force=UF,
