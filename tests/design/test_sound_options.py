@@ -95,3 +95,11 @@ def test_direct_route_backs_off_to_the_first_certified_gain(monkeypatch, stubs):
     ctrl, gamma, info = sound_mod.sound_design(p)
     assert stubs == pytest.approx([100.0, 50.0]) and info["alpha"] == 0.25
     assert "direct" in ctrl.name
+
+
+def test_direct_route_with_an_unstable_start_fails_clearly():
+    """On the paper network the tick-rate LQG start is an unstable controller (measured: spectral
+    radius 1.29, order 18): balanced truncation cannot reduce it, and the design says so."""
+    p = paper_problem().replace(objective="comfort", sound=SoundOptions(route="direct"))
+    with pytest.raises(InfeasibleError, match="is itself unstable"):
+        sound_mod.sound_design(p)

@@ -117,8 +117,16 @@ def direct_candidate(problem, opts: SoundOptions) -> tuple[ControllerMatrices, d
 
     gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
     cost = DirectCost(problem, margin=0.999, gain_limit=gl)
-    full = lti_lqg(problem, min(cost.delays), dict(DIRECT_START_WEIGHTS), DIRECT_START_NOISE)
-    start = truncate_discrete(*full, opts.order)
+    d0 = min(cost.delays)
+    full = lti_lqg(problem, d0, dict(DIRECT_START_WEIGHTS), DIRECT_START_NOISE)
+    radius = float(np.max(np.abs(np.linalg.eigvals(full[0]))))
+    if full[0].shape[0] > opts.order and radius >= 1.0:
+        raise InfeasibleError(
+            f"sound design, direct route: the start controller (tick-rate LQG at the smallest delay, {d0} ticks; "
+            f"order {full[0].shape[0]}) is itself unstable (spectral radius {radius:.4f}), so balanced truncation "
+            f"cannot reduce it to order {opts.order}; use route = \"lqg\" or give a start controller "
+            f"([sound] start = FILE); no controller")
+    start = truncate_discrete(*full, opts.order) if full[0].shape[0] > opts.order else full
     ctrl, info = direct_tune(problem, start, cost=cost, maxiter=opts.maxiter, method="slsqp")
     summary = cost.summary(*info["discrete"])
     return ctrl, {"search": f"sound_direct (SLSQP on the exact sampled-data cost, order {opts.order}, "
