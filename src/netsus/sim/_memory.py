@@ -2,9 +2,9 @@
 
 The simulators write several arrays of grid length per run (states, outputs,
 per-tick signals). Allocated one by one, each is fresh memory that the OS
-maps on first write, one 4 KiB page at a time (one page fault each: about
-4,600 faults per 200 s quarter-car run, 6,000-9,000 per 60 s full-car run,
-measured with ``resource.getrusage``). numpy asks Linux for transparent huge
+maps on first write, one 4 KiB page at a time (one page fault each: 2,527
+faults per 200 s quarter-car run and 4,590 per 60 s full-car run before, 0
+after; ``python bench/page_faults.py``, docs/scale.md). numpy asks Linux for transparent huge
 pages (``madvise(MADV_HUGEPAGE)``) for allocations of 4 MiB or more, so one
 block holding all of them is mapped 2 MiB at a time. Where huge pages are off
 (``/sys/kernel/mm/transparent_hugepage/enabled`` = never) nothing changes but
