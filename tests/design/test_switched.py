@@ -247,3 +247,25 @@ def test_age_certificate_rejects_a_destabilising_gain():
     assert min(radii) < 1.0 < max(radii)
     cert = sw.certify_switched(slow, bad, lyapunov="age", g_max=16.0)
     assert not cert.certified and cert.gamma is None and cert.P is None
+
+
+def test_a_point_failing_the_recheck_falls_back_to_the_next_feasible_one(fast, monkeypatch):
+    """The gamma search ends at its tightest feasible point; if the numpy re-check rejects it, the next
+    larger feasible point (a certificate on its own, re-checked too) is returned; if every point fails,
+    nothing is certified. The re-check is stubbed to fail the tightest point: the plumbing, not the maths."""
+    ref = sw.certify_switched(fast, None)
+    assert ref.certified
+    real = sw.recheck
+    calls = []
+
+    def fail_first(checks):
+        calls.append(1)
+        margins, failures = real(checks)
+        return (margins, [("stub", -1.0)]) if len(calls) == 1 else (margins, failures)
+
+    monkeypatch.setattr(sw, "recheck", fail_first)
+    cert = sw.certify_switched(fast, None)
+    assert cert.certified and cert.gamma > ref.gamma and "not used" in cert.message
+    monkeypatch.setattr(sw, "recheck", lambda checks: ({}, [("stub", -1.0)]))
+    cert = sw.certify_switched(fast, None)
+    assert not cert.certified and cert.status == "recheck_failed" and "every feasible point" in cert.message

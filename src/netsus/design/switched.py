@@ -635,7 +635,12 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
             st2, _ = solve_problem(prob_t, solver, max_iters=500, verbose=verbose, tolerance=1e-8)
         tv = None if t.value is None or st2 not in ("optimal", "optimal_inaccurate") else float(t.value)
         ok = tv is not None and tv > margin
-        return ok, ({key: 0.5 * (p.value + p.value.T) for key, p in P.items()} if ok else None), st2, tv
+        Pg = {key: 0.5 * (p.value + p.value.T) for key, p in P.items()} if ok else None
+        if ok:
+            found.append((gval, Pg))
+        return ok, Pg, st2, tv
+
+    found = []  # every (g, P) the solver called feasible: re-checked from the smallest g up
 
     # search on g for the root of t*(g) = margin. t*(g) (the optimal value of the stage-2 problem) is concave
     # and non-decreasing in g (the constraints are jointly linear in (P, t, g)), so an Illinois regula falsi on
@@ -695,28 +700,56 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
             raise InfeasibleError(msg)
         return SwitchedCertificate(False, None, status if status == "infeasible" else "not_certified", {}, mdl, secs,
                                    len(blocks), size, nvar, message=msg, lyapunov=lyapunov, n_solves=n_solves)
-    checks = []
-    for (lab, kl, kr, A, Lx) in blocks:
-        Pk, Pn = Pv[kl], Pv[kr]
-        Mx = np.block([[Pk, np.zeros((n, S)), A.T @ Pn, Lx.T],
-                       [np.zeros((S, n)), gb * np.eye(S), Bw.T @ Pn, Lw.T],
-                       [Pn @ A, Pn @ Bw, Pn, np.zeros((n, nl))],
-                       [Lx, Lw, np.zeros((nl, n)), np.eye(nl)]])
-        checks.append(LmiCheck(lab, Mx, "pos"))
-    for key in keys:
-        checks.append(LmiCheck(f"P_{key} > 0", Pv[key], "pos"))
-    margins, failures = recheck(checks)
-    gamma = math.sqrt(gb) * gamma_ref
-    if failures:
-        msg = f"switched LMI ({lyapunov}): numpy re-check failed at gamma = {gamma:.6g}: " + \
-              ", ".join(f"{a} by {b:.3g}" for a, b in failures[:4])
+    def checks_at(gv, Pg):
+        checks = []
+        for (lab, kl, kr, A, Lx) in blocks:
+            Pk, Pn = Pg[kl], Pg[kr]
+            Mx = np.block([[Pk, np.zeros((n, S)), A.T @ Pn, Lx.T],
+                           [np.zeros((S, n)), gv * np.eye(S), Bw.T @ Pn, Lw.T],
+                           [Pn @ A, Pn @ Bw, Pn, np.zeros((n, nl))],
+                           [Lx, Lw, np.zeros((nl, n)), np.eye(nl)]])
+            checks.append(LmiCheck(lab, Mx, "pos"))
+        for key in keys:
+            checks.append(LmiCheck(f"P_{key} > 0", Pg[key], "pos"))
+        return checks
+
+    # the search ends at the smallest feasible g; if that point fails the numpy re-check (the solver's
+    # "feasible" within its tolerance), the next larger feasible point may pass: each is a certificate
+    # on its own, so the first that passes is returned (a failed point is never used)
+    first_fail, passed = None, False
+    candidates = sorted(found, key=lambda item: item[0])
+    g_top = candidates[-1][0]
+    for extra in range(4):
+        for gv, Pg in candidates:
+            margins, failures = recheck(checks_at(gv, Pg))
+            if not failures:
+                gb, Pv, passed = gv, Pg, True
+                break
+            if first_fail is None:
+                first_fail = (math.sqrt(gv) * gamma_ref, failures)
+        # every point so far failed: a larger gamma leaves the stage-2 problem more room (a larger
+        # smallest eigenvalue), so try up to three more, 4x apart, below g_max
+        if passed or extra == 3 or g_top >= g_max:
+            break
+        g_top = min(4.0 * g_top, g_max)
+        okx, Px, _st, _tx = feasible(g_top); n_solves += 1
+        candidates = [(g_top, Px)] if okx else []
+    secs = time.perf_counter() - t0
+    if not passed:
+        gamma_f, failures = first_fail if first_fail is not None else (math.sqrt(gb) * gamma_ref, [])
+        msg = f"switched LMI ({lyapunov}): numpy re-check failed at every feasible point ({len(found)}; the " \
+              f"tightest at gamma = {gamma_f:.6g}: " + ", ".join(f"{a} by {b:.3g}" for a, b in failures[:4]) + ")"
         if raise_on_fail:
             raise_on_failures(failures, "switched LMI")
-        return SwitchedCertificate(False, None, "recheck_failed", margins, mdl, secs, len(blocks), size, nvar,
+        return SwitchedCertificate(False, None, "recheck_failed", {}, mdl, secs, len(blocks), size, nvar,
                                    message=msg, lyapunov=lyapunov, n_solves=n_solves)
+    gamma = math.sqrt(gb) * gamma_ref
+    note = "" if first_fail is None else \
+        f"; the tighter point at gamma = {first_fail[0]:.6g} failed the numpy re-check and is not used"
     Pout = tuple(Di.T @ Pv[key] @ Di for key in keys)          # V = xi' P xi in the original (SI) coordinates
     return SwitchedCertificate(True, gamma, "certified", margins, mdl, secs, len(blocks), size, nvar, P=Pout,
-                               message=f"certified ({lyapunov}), gamma = {gamma:.6g} (stage-1 solver status {status})",
+                               message=f"certified ({lyapunov}), gamma = {gamma:.6g} (stage-1 solver status {status})"
+                                       + note,
                                lyapunov=lyapunov, P_keys=tuple(keys), n_solves=n_solves)
 
 
