@@ -186,6 +186,8 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
     held_idx = np.full(L, -1, dtype=np.int64)
     held_arr = np.zeros(L)
     last_arr = np.full(L, -np.inf)
+    # earliest arrival among each loop's undelivered packets: the hold is scanned only when one is due
+    next_arr = np.full(L, np.inf)
     uf_prev = np.zeros(L)
     uf = np.zeros(L)
     x = x0.copy()
@@ -240,12 +242,20 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
                             a = last_arr[c]
                         last_arr[c] = a
                     arrival[c, l] = a
+                    if a < next_arr[c]:
+                        next_arr[c] = a
                     pkt[c, n_pkt[c]] = l
                     n_pkt[c] += 1
         # 2-3. holds and controller nodes
         for c in range(L):
-            _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y, held_idx,
-                     held_arr, applied)
+            if next_arr[c] <= t + atol:  # a packet is due: deliver, then the next earliest arrival
+                _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y, held_idx,
+                         held_arr, applied)
+                nxt = np.inf
+                for k in range(first_pending[c], n_pkt[c]):
+                    if not done[c, k] and arrival[c, pkt[c, k]] < nxt:
+                        nxt = arrival[c, pkt[c, k]]
+                next_arr[c] = nxt
             u = 0.0
             if ctrl_on[c]:
                 # one exact controller tick (eq. 8), written out here: as a called (even inlined)
