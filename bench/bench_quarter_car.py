@@ -86,8 +86,12 @@ def _setup():
 
 
 def _timed(fn, *a, repeat=1, **kw):
+    """Best wall time of ``repeat`` calls and the last result. Each call's result is released before
+    the next call, as a Monte-Carlo loop that keeps only metrics does (a caller that keeps every
+    result pays page faults on fresh memory instead: ``bench/page_faults.py``, docs/scale.md)."""
     best, out = np.inf, None
     for _ in range(repeat):
+        out = None
         t0 = time.perf_counter()
         out = fn(*a, **kw)
         best = min(best, time.perf_counter() - t0)

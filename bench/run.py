@@ -30,10 +30,17 @@ other processes on a shared machine slow every number down.
 """
 from __future__ import annotations
 
+import os
+
+# the targets are per core: one BLAS/OpenMP thread per process (numpy, scipy, Clarabel), set before
+# numpy loads, so that a per-core figure uses one core and the 2-process figures two (unless the
+# caller set these variables)
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 import argparse
 import importlib
 import inspect
-import os
 import sys
 import tempfile
 import time
@@ -68,7 +75,9 @@ def bench_full_vehicle(quick: bool) -> dict:
     veh, road, kw = _full_car_setup(duration)
     simulate_full_car(veh, road, 1.0, **kw)  # warm-up: numba cache load / compile
     best = float("inf")
+    r = None
     for _ in range(1 if quick else 3):
+        r = None  # released before the next run (as bench_quarter_car._timed)
         t0 = time.perf_counter()
         r = simulate_full_car(veh, road, duration, **kw)
         best = min(best, time.perf_counter() - t0)

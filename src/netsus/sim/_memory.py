@@ -1,14 +1,16 @@
-"""One fresh allocation for the large arrays of a run.
+"""One allocation for the large arrays of a run.
 
 The simulators write several arrays of grid length per run (states, outputs,
-per-tick signals). Allocated one by one, each is fresh memory that the OS
-maps on first write, one 4 KiB page at a time (one page fault each: 2,527
-faults per 200 s quarter-car run and 4,590 per 60 s full-car run before, 0
-after; ``python bench/page_faults.py``, docs/scale.md). numpy asks Linux for transparent huge
-pages (``madvise(MADV_HUGEPAGE)``) for allocations of 4 MiB or more, so one
-block holding all of them is mapped 2 MiB at a time. Where huge pages are off
-(``/sys/kernel/mm/transparent_hugepage/enabled`` = never) nothing changes but
-the number of allocations.
+per-tick signals). Allocated one by one inside the compiled code (numba's
+allocator), each was fresh memory that Linux maps on first write, one 4 KiB
+page at a time: 2,527 page faults per 200 s quarter-car run and 4,590 per 60 s
+full-car run, every run. As views of one numpy allocation, filled in place by
+the kernel, the block is reused by the C allocator from one run to the next
+once the previous result is released: 0 faults from the second run on
+(``python bench/page_faults.py``, docs/scale.md). A caller that keeps every
+result gets fresh memory each run and pays the faults (measured by the same
+script, "keep" rows); fresh numpy blocks of 4 MiB or more are advised for
+transparent huge pages, which makes those faults fewer.
 
 The arrays are views of the block: the block lives as long as any of them.
 """
