@@ -104,18 +104,22 @@ def trigger_decide(trig, ts, E2, Y2, Z2, l, y):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y, held_idx, held_arr, applied):
-    """Deliver loop c's packets with arrival <= t to its hold, in order of arrival.
+    """Deliver loop c's packets with arrival <= t to its hold, in order of arrival; return the
+    earliest arrival among the packets still undelivered (inf if none).
 
     A packet older (by sampling index) than the one held is discarded as
     stale (drop-stale rule; under FIFO it cannot happen).
     """
     while True:
         best = -1
+        earliest = np.inf
         for k in range(first_pending[c], n_pkt[c]):
             if not done[c, k]:
                 a = arrival[c, pkt[c, k]]
                 if a <= t + atol and (best < 0 or a < arrival[c, pkt[c, best]]):
                     best = k
+                if a < earliest:
+                    earliest = a
         if best < 0:
             break
         done[c, best] = True
@@ -130,6 +134,7 @@ def _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y
             arrival[c, lk] = np.inf
     while first_pending[c] < n_pkt[c] and done[c, first_pending[c]]:
         first_pending[c] += 1
+    return earliest
 
 
 @njit(cache=True, error_model="numpy")
@@ -248,14 +253,9 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
                     n_pkt[c] += 1
         # 2-3. holds and controller nodes
         for c in range(L):
-            if next_arr[c] <= t + atol:  # a packet is due: deliver, then the next earliest arrival
-                _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y, held_idx,
-                         held_arr, applied)
-                nxt = np.inf
-                for k in range(first_pending[c], n_pkt[c]):
-                    if not done[c, k] and arrival[c, pkt[c, k]] < nxt:
-                        nxt = arrival[c, pkt[c, k]]
-                next_arr[c] = nxt
+            if next_arr[c] <= t + atol:  # a packet is due: deliver it (and any other due one)
+                next_arr[c] = _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y,
+                                       held_idx, held_arr, applied)
             u = 0.0
             if ctrl_on[c]:
                 # one exact controller tick (eq. 8), written out here: as a called (even inlined)
