@@ -260,13 +260,8 @@ class ISO8608Road(Road):
         np.add.at(spec, idx, val)
         zgrid = np.fft.irfft(spec, n=n_fft)
         zgrid *= n_fft
-        if p == 1:  # consecutive grid points: the grid itself, repeated if t spans more than a period
-            if t.size <= n_fft:
-                return zgrid[:t.size]
-            out = np.empty(t.size)
-            for s in range(0, t.size, n_fft):
-                out[s:s + n_fft] = zgrid[:min(n_fft, t.size - s)]
-            return out
+        if p == 1:  # consecutive grid points: the grid itself, repeated cyclically past one period
+            return zgrid[:t.size] if t.size <= n_fft else np.resize(zgrid, t.size)
         idx = (p * np.arange(t.size, dtype=np.int64)) % n_fft
         return zgrid[idx]
 
