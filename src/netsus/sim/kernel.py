@@ -29,6 +29,11 @@ from ._memory import float_block
 
 __all__ = ["run_loops", "run_quarter_car", "trigger_decide", "TRIG_PARAMS", "compose_tick", "fill_substeps"]
 
+# LLVM may fuse a multiply and an add into one FMA (rounded once instead of twice) and nothing else:
+# no reassociation, and inf / NaN keep their meaning (the actuator limit may be inf). Measured in
+# one process against the same kernel without it: full car 3 %, quarter-car sub-step fill 7 % faster.
+CONTRACT = {"contract"}
+
 # order of the float parameters of a trigger in the kernel's ``trig`` array
 TRIG_PARAMS = ("kind", "eps2", "window_samples", "force_samples", "window_mode", "rhs_mode",
                "lam", "theta", "sample_period")
@@ -137,7 +142,7 @@ def _deliver(c, n, t, atol, pkt, n_pkt, first_pending, done, arrival, Ys, held_y
     return earliest
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=CONTRACT)
 def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_sub, ticks_per_sample, Tc,
               ctrl_on, Ad, Bd, Bdd, Cc, Dc, rho_idx, delay_mode, trig, tau, lost, reorder, OUT, X, U, UF, YH):
     """Simulate ``L`` networked loops (one per actuator) around one plant.
@@ -371,7 +376,7 @@ def compose_tick(Phi, Gu, Gw, n_sub):
     return P[n_sub], GuT, GwT
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=CONTRACT)
 def _fill_substeps(Xt, UF, w, Phi, Gu, Gw, C, Du, Dw, Y0, n_sub, X, Y):
     """Sub-step recursion of a 4-state plant inside every tick, written out on scalars (numba
     does not unroll the 4 x 4 loops; this runs about 3x faster than the loop form)."""

@@ -370,59 +370,30 @@ def _saturate(u, umax):
     return u
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _corner_forces(x, u, zr, zr_dot, p, dF, N):
-    """Suspension force changes on the body dF (4) and tyre loads N (4); returns nothing."""
-    work = np.empty(12)
-    _corner_forces_work(x, u, zr, zr_dot, p, work)
-    for i in range(4):
-        dF[i] = work[i]
-        N[i] = work[4 + i]
-
-
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _corner_forces_work(x, u, zr, zr_dot, p, work):
-    """:func:`_corner_forces` into a caller-supplied work array (12): dF in work[0:4], the tyre
-    loads N in work[4:8], the deflections d in work[8:12]. Indexed, never sliced: a slice is a
-    new array view, which costs reference counting on every call of the hot loop."""
-    z, th, ph = x[0], x[1], x[2]
-    zd, thd, phd = x[7], x[8], x[9]
-    travel = p[_P_TRAVEL]
-    umax = p[_P_UMAX]
-    lag = p[_P_OMEGA] > 0.0
-    bump = p[_P_BUMP] > 0.0
-    liftoff = p[_P_LIFTOFF] > 0.0
-    for i in range(4):
-        xi = p[_P_X + i]
-        yi = p[_P_Y + i]
-        zc = z - xi * th + yi * ph
-        zcd = zd - xi * thd + yi * phd
-        di = zc - x[3 + i]
-        vi = zcd - x[10 + i]
-        work[8 + i] = di
-        # asymmetric damper, written without a branch on the sign of vi (which is as often + as -,
-        # so a branch is mispredicted half the time): c_comp vi + (c_reb - c_comp) max(vi, 0)
-        vpos = vi if vi > 0.0 else 0.0
-        f = p[_P_KS + i] * di + p[_P_KS3 + i] * di * di * di + p[_P_CCOMP + i] * vi \
-            + (p[_P_CREB + i] - p[_P_CCOMP + i]) * vpos
-        if bump:
-            e = abs(di) - travel
-            if e > 0.0:
-                fb = p[_P_KBS] * e + p[_P_KBS3] * e * e * e
-                f += fb if di > 0.0 else -fb
-        fa = x[14 + i] if lag else _saturate(u[i], umax)
-        work[i] = -f + fa
-        n = p[_P_N0 + i] - p[_P_KT + i] * (x[3 + i] - zr[i]) - p[_P_CT + i] * (x[10 + i] - zr_dot[i])
-        if liftoff and n < 0.0:
-            n = 0.0
-        work[4 + i] = n
-    # anti-roll bars: front pair (0, 1), rear pair (2, 3)
-    fa_f = p[_P_ARB_F] * (work[8] - work[9])
-    fa_r = p[_P_ARB_R] * (work[10] - work[11])
-    work[0] -= fa_f
-    work[1] += fa_f
-    work[2] -= fa_r
-    work[3] += fa_r
+def _corner(xi, yi, ks, ks3, c_comp, c_reb, kt, ct, n0, zu, zu_dot, zr, zr_dot, fa,
+            z, th, ph, zd, thd, phd, bump, travel, kbs, kbs3, liftoff):
+    """One corner on scalars: ``(fa - f, N, d)``, the force on the body without the anti-roll
+    bar [N], the tyre load [N] and the deflection d [m].
+
+    Only scalars cross this call (an array argument of an inlined function costs reference
+    counting on every call); the caller loads the parameters and keeps the results in registers.
+    """
+    d = (z - xi * th + yi * ph) - zu
+    v = (zd - xi * thd + yi * phd) - zu_dot
+    # asymmetric damper, written without a branch on the sign of v (which is as often + as -,
+    # so a branch is mispredicted half the time): c_comp v + (c_reb - c_comp) max(v, 0)
+    vpos = v if v > 0.0 else 0.0
+    f = ks * d + ks3 * d * d * d + c_comp * v + (c_reb - c_comp) * vpos
+    if bump:
+        e = abs(d) - travel
+        if e > 0.0:
+            fb = kbs * e + kbs3 * e * e * e
+            f += fb if d > 0.0 else -fb
+    n = n0 - kt * (zu - zr) - ct * (zu_dot - zr_dot)
+    if liftoff and n < 0.0:
+        n = 0.0
+    return fa - f, n, d
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -438,23 +409,58 @@ def _rhs(x, u, zr, zr_dot, p, out):
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _rhs_work(x, u, zr, zr_dot, p, out, work):
-    """:func:`_rhs` with a caller-supplied work array (12 floats, laid out as in
-    :func:`_corner_forces_work`): no allocation in a hot loop."""
-    _corner_forces_work(x, u, zr, zr_dot, p, work)
-    sF = 0.0
-    sMy = 0.0
-    sMx = 0.0
-    for i in range(4):
-        sF += work[i]
-        sMy -= p[_P_X + i] * work[i]
-        sMx += p[_P_Y + i] * work[i]
+    """:func:`_rhs` with a caller-supplied work array (12 floats): no allocation in a hot loop.
+    On return work[0:4] holds the force changes on the body dF [N], work[4:8] the tyre loads N [N]
+    and work[8:12] the deflections d [m] (read by :func:`_write_outputs`).
+
+    The four corners are computed on scalars (:func:`_corner`) and the sums read them from
+    registers, not back from ``work``; indexed, never sliced (a slice is a new array view, which
+    costs reference counting in the hot loop). One function: splitting the corner forces into an
+    inlined function of their own (arrays in, a tuple out) made the full-car kernel 3.8x slower.
+    """
+    z, th, ph = x[0], x[1], x[2]
+    zd, thd, phd = x[7], x[8], x[9]
+    lag = p[_P_OMEGA] > 0.0
+    umax = p[_P_UMAX]
+    bump = p[_P_BUMP] > 0.0
+    liftoff = p[_P_LIFTOFF] > 0.0
+    travel, kbs, kbs3 = p[_P_TRAVEL], p[_P_KBS], p[_P_KBS3]
+    # the applied force: the lag state, or the saturated command (x[14 + i] exists only with the lag)
+    fa0 = x[14] if lag else _saturate(u[0], umax)
+    fa1 = x[15] if lag else _saturate(u[1], umax)
+    fa2 = x[16] if lag else _saturate(u[2], umax)
+    fa3 = x[17] if lag else _saturate(u[3], umax)
+    f0, n0, d0 = _corner(p[_P_X], p[_P_Y], p[_P_KS], p[_P_KS3], p[_P_CCOMP], p[_P_CREB], p[_P_KT], p[_P_CT],
+                         p[_P_N0], x[3], x[10], zr[0], zr_dot[0], fa0, z, th, ph, zd, thd, phd,
+                         bump, travel, kbs, kbs3, liftoff)
+    f1, n1, d1 = _corner(p[_P_X + 1], p[_P_Y + 1], p[_P_KS + 1], p[_P_KS3 + 1], p[_P_CCOMP + 1],
+                         p[_P_CREB + 1], p[_P_KT + 1], p[_P_CT + 1], p[_P_N0 + 1], x[4], x[11], zr[1],
+                         zr_dot[1], fa1, z, th, ph, zd, thd, phd, bump, travel, kbs, kbs3, liftoff)
+    f2, n2, d2 = _corner(p[_P_X + 2], p[_P_Y + 2], p[_P_KS + 2], p[_P_KS3 + 2], p[_P_CCOMP + 2],
+                         p[_P_CREB + 2], p[_P_KT + 2], p[_P_CT + 2], p[_P_N0 + 2], x[5], x[12], zr[2],
+                         zr_dot[2], fa2, z, th, ph, zd, thd, phd, bump, travel, kbs, kbs3, liftoff)
+    f3, n3, d3 = _corner(p[_P_X + 3], p[_P_Y + 3], p[_P_KS + 3], p[_P_KS3 + 3], p[_P_CCOMP + 3],
+                         p[_P_CREB + 3], p[_P_KT + 3], p[_P_CT + 3], p[_P_N0 + 3], x[6], x[13], zr[3],
+                         zr_dot[3], fa3, z, th, ph, zd, thd, phd, bump, travel, kbs, kbs3, liftoff)
+    # anti-roll bars: front pair (0, 1), rear pair (2, 3)
+    fa_f = p[_P_ARB_F] * (d0 - d1)
+    fa_r = p[_P_ARB_R] * (d2 - d3)
+    f0 -= fa_f
+    f1 += fa_f
+    f2 -= fa_r
+    f3 += fa_r
+    work[0], work[1], work[2], work[3] = f0, f1, f2, f3
+    work[4], work[5], work[6], work[7] = n0, n1, n2, n3
+    work[8], work[9], work[10], work[11] = d0, d1, d2, d3
     for k in range(7):
         out[k] = x[7 + k]
-    out[7] = sF * p[_P_INV_M]
-    out[8] = sMy * p[_P_INV_IYY]
-    out[9] = sMx * p[_P_INV_IXX]
-    for i in range(4):
-        out[10 + i] = ((work[4 + i] - p[_P_N0 + i]) - work[i]) * p[_P_INV_MU + i]
+    out[7] = (f0 + f1 + f2 + f3) * p[_P_INV_M]
+    out[8] = -(p[_P_X] * f0 + p[_P_X + 1] * f1 + p[_P_X + 2] * f2 + p[_P_X + 3] * f3) * p[_P_INV_IYY]
+    out[9] = (p[_P_Y] * f0 + p[_P_Y + 1] * f1 + p[_P_Y + 2] * f2 + p[_P_Y + 3] * f3) * p[_P_INV_IXX]
+    out[10] = ((n0 - p[_P_N0]) - f0) * p[_P_INV_MU]
+    out[11] = ((n1 - p[_P_N0 + 1]) - f1) * p[_P_INV_MU + 1]
+    out[12] = ((n2 - p[_P_N0 + 2]) - f2) * p[_P_INV_MU + 2]
+    out[13] = ((n3 - p[_P_N0 + 3]) - f3) * p[_P_INV_MU + 3]
     if p[_P_OMEGA] > 0.0:
         umax = p[_P_UMAX]
         for i in range(4):
