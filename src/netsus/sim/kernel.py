@@ -27,7 +27,7 @@ from numba import njit
 from ..vehicle.full_car import _rhs_work, _write_outputs
 from ._memory import float_block
 
-__all__ = ["run_loops", "run_quarter_car", "trigger_decide", "TRIG_PARAMS", "compose_tick", "fill_substeps"]
+__all__ = ["run_loops", "run_quarter_car", "TRIG_PARAMS", "compose_tick", "fill_substeps"]
 
 # LLVM may fuse a multiply and an add into one FMA (rounded once instead of twice) and nothing else:
 # no reassociation, and inf / NaN keep their meaning (the actuator limit may be inf). Measured in
@@ -37,74 +37,6 @@ CONTRACT = {"contract"}
 # order of the float parameters of a trigger in the kernel's ``trig`` array
 TRIG_PARAMS = ("kind", "eps2", "window_samples", "force_samples", "window_mode", "rhs_mode",
                "lam", "theta", "sample_period")
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def trigger_decide(trig, ts, E2, Y2, Z2, l, y):
-    """One sensor-node decision at sample ``l`` with measurement ``y``.
-
-    ``trig`` holds TRIG_PARAMS; ``ts`` is the node state
-    [y_last, i_last, v_dyn, has_sent]; ``E2, Y2, Z2`` are ring buffers (length
-    window_samples) of e_m^2, y_m^2, zeta_m^2 for the integral trigger.
-    Returns True to transmit. See :mod:`netsus.network.triggers`.
-    """
-    kind = int(trig[0])
-    eps2 = trig[1]
-    N = int(trig[2])
-    force = int(trig[3])
-    h = trig[8]
-    first = ts[3] == 0.0
-    e = 0.0 if first else ts[0] - y
-    since = 0 if first else l - int(ts[1])
-    send = first
-    slot = l % N
-    if kind == 2:
-        E2[slot] = e * e
-        Y2[slot] = y * y
-        Z2[slot] = ts[0] * ts[0]
-    if not first:
-        if kind == 0:
-            send = True
-        elif kind == 1:
-            send = e * e > eps2 * y * y
-        elif kind == 2:
-            if int(trig[4]) == 0:
-                cnt = since if since < N else N
-            else:
-                cnt = l + 1 if l + 1 < N else N
-            se = 0.0
-            sy = 0.0
-            sz = 0.0
-            for k in range(cnt):
-                j = (l - k) % N
-                se += E2[j]
-                sy += Y2[j]
-                sz += Z2[j]
-            rhs_mode = int(trig[5])
-            if rhs_mode == 0:
-                rhs = eps2 * sy
-            elif rhs_mode == 1:
-                rhs = eps2 * cnt * y * y
-            else:
-                rhs = eps2 * sz
-            send = se > rhs
-        elif kind == 3:
-            q = h * (eps2 * y * y - e * e)
-            send = ts[2] + trig[7] * q < 0.0
-        if force > 0 and since >= force:
-            send = True
-    if send:
-        ts[0] = y
-        ts[1] = l
-        ts[3] = 1.0
-        e = 0.0
-        if kind == 2:
-            E2[slot] = 0.0
-            Z2[slot] = y * y
-    if kind == 3:
-        v = trig[6] * ts[2] + h * (eps2 * y * y - e * e)
-        ts[2] = v if v > 0.0 else 0.0
-    return send
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -243,7 +175,68 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
                 Ys[c, l] = y
                 for k in range(nc):
                     xc_snap[c, l, k] = xc[c, k]
-                s = trigger_decide(trig[c], ts[c], E2[c], Y2[c], Z2[c], l, y)
+                # the sensor node's trigger decision (netsus.network.triggers): transmit y_l?
+                # trig[c] holds TRIG_PARAMS; ts[c] is the node state [y_last, i_last, v_dyn,
+                # has_sent]; E2, Y2, Z2[c] are ring buffers (window_samples long) of e_m^2, y_m^2,
+                # zeta_m^2 for the integral trigger. Written out here, not called: an inlined
+                # function with array arguments pays reference counting on every call (about
+                # 40 ns per decision, 5 % of the full-car kernel).
+                kind = int(trig[c, 0])
+                eps2 = trig[c, 1]
+                N = int(trig[c, 2])
+                force = int(trig[c, 3])
+                h_trig = trig[c, 8]
+                first = ts[c, 3] == 0.0
+                e = 0.0 if first else ts[c, 0] - y
+                since = 0 if first else l - int(ts[c, 1])
+                s = first
+                slot = l % N
+                if kind == 2:
+                    E2[c, slot] = e * e
+                    Y2[c, slot] = y * y
+                    Z2[c, slot] = ts[c, 0] * ts[c, 0]
+                if not first:
+                    if kind == 0:
+                        s = True
+                    elif kind == 1:
+                        s = e * e > eps2 * y * y
+                    elif kind == 2:
+                        if int(trig[c, 4]) == 0:
+                            cnt = since if since < N else N
+                        else:
+                            cnt = l + 1 if l + 1 < N else N
+                        se = 0.0
+                        sy = 0.0
+                        sz = 0.0
+                        for k in range(cnt):
+                            j = (l - k) % N
+                            se += E2[c, j]
+                            sy += Y2[c, j]
+                            sz += Z2[c, j]
+                        rhs_mode = int(trig[c, 5])
+                        if rhs_mode == 0:
+                            rhs = eps2 * sy
+                        elif rhs_mode == 1:
+                            rhs = eps2 * cnt * y * y
+                        else:
+                            rhs = eps2 * sz
+                        s = se > rhs
+                    elif kind == 3:
+                        q = h_trig * (eps2 * y * y - e * e)
+                        s = ts[c, 2] + trig[c, 7] * q < 0.0
+                    if force > 0 and since >= force:
+                        s = True
+                if s:
+                    ts[c, 0] = y
+                    ts[c, 1] = l
+                    ts[c, 3] = 1.0
+                    e = 0.0
+                    if kind == 2:
+                        E2[c, slot] = 0.0
+                        Z2[c, slot] = y * y
+                if kind == 3:
+                    v = trig[c, 6] * ts[c, 2] + h_trig * (eps2 * y * y - e * e)
+                    ts[c, 2] = v if v > 0.0 else 0.0
                 sent[c, l] = s
                 if s and not lost[c, l]:
                     a = l * h + tau[c, l]
