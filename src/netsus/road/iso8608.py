@@ -258,8 +258,7 @@ class ISO8608Road(Road):
         val = np.concatenate([c[lo], np.conj(c[hi])])
         spec = np.zeros(half + 1, dtype=complex)
         np.add.at(spec, idx, val)
-        zgrid = np.fft.irfft(spec, n=n_fft)
-        zgrid *= n_fft
+        zgrid = np.fft.irfft(spec, n=n_fft, norm="forward")  # no 1/N: z_j = sum_m H_m w^(m j)
         if p == 1:  # consecutive grid points: the grid itself, repeated cyclically past one period
             return zgrid[:t.size] if t.size <= n_fft else np.resize(zgrid, t.size)
         idx = (p * np.arange(t.size, dtype=np.int64)) % n_fft
