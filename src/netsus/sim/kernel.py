@@ -149,6 +149,7 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
     yfull = np.empty(nx)
     work = np.empty(12)
     atol = 1e-9 * Tc
+    inv_dt = 1.0 / dt  # the road rate of each grid interval: a multiply, not a divide, per step
     for n in range(n_ticks):
         t = n * Tc
         # 1. sensor nodes
@@ -159,7 +160,7 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
                 for j in range(4):
                     zr0[j] = zr[i0, j]
                     if i0 > 0:
-                        zrd[j] = (zr[i0, j] - zr[i0 - 1, j]) / dt
+                        zrd[j] = (zr[i0, j] - zr[i0 - 1, j]) * inv_dt
                     else:
                         zrd[j] = 0.0
                 _rhs_work(x, uf_prev, zr0, zrd, p_full, yfull, work)
@@ -316,7 +317,7 @@ def run_loops(plant_mode, Phi, Gu, Gw, Cy, Dy, p_full, w, zr, rho_tick, x0, n_su
                     zr0[j] = zr[i0, j]
                     zr1[j] = zr[i0 + 1, j]
                     zrm[j] = 0.5 * (zr0[j] + zr1[j])
-                    zrd[j] = (zr1[j] - zr0[j]) / dt
+                    zrd[j] = (zr1[j] - zr0[j]) * inv_dt
                 _rhs_work(x, uf, zr0, zrd, p_full, k1, work)
                 _write_outputs(x, uf, k1, work, p_full, OUT, i0)
                 for i in range(nx):
