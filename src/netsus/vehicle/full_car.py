@@ -370,7 +370,7 @@ def _saturate(u, umax):
     return u
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def _corner(xi, yi, ks, ks3, c_comp, c_reb, kt, ct, n0, zu, zu_dot, zr, zr_dot, fa,
             z, th, ph, zd, thd, phd, bump, travel, kbs, kbs3, liftoff):
     """One corner on scalars: ``(fa - f, N, d)``, the force on the body without the anti-roll
@@ -378,6 +378,8 @@ def _corner(xi, yi, ks, ks3, c_comp, c_reb, kt, ct, n0, zu, zu_dot, zr, zr_dot, 
 
     Only scalars cross this call (an array argument of an inlined function costs reference
     counting on every call); the caller loads the parameters and keeps the results in registers.
+    Not inlined by numba: LLVM inlines the call anyway (same kernel time), and numba-level inlining
+    of its 28 call sites made the kernel's compile from an empty cache 9.6 -> 17.6 s.
     """
     d = (z - xi * th + yi * ph) - zu
     v = (zd - xi * thd + yi * phd) - zu_dot
