@@ -239,11 +239,17 @@ def probe(alpha, gamma=None):
     certificate: nothing is concluded from it except "skip". Same matrices, scaling and solver settings as
     ``certify_switched`` (``switched._lmi_blocks``, ``_balance``, ``_solve_clean``).
     """
+    r = {"alpha": alpha, **margin_probe(problem(), scaled(base(), alpha), gamma)}
+    print(json.dumps(r))
+    return r
+
+
+def margin_probe(P, m, gamma=None):
+    """The margin solve of :func:`probe` for problem ``P`` and controller matrices ``m`` (also used by
+    examples/sound/paper_direct/paper_direct.py): the age LMI at ``gamma`` (default the ceiling, g = 1e4)."""
     import cvxpy as cp
     from netsus.design import switched as sw
 
-    m = scaled(base(), alpha)
-    P = problem()
     mdl = switched_model(P, m, max_missed=0)
     gref = sw.passive_continuous_gain(P, "paper")
     gval = 1e4 if gamma is None else (gamma / gref) ** 2          # certify_switched's g_max = 1e4 by default
@@ -266,9 +272,8 @@ def probe(alpha, gamma=None):
     cons += [Pv[k] << 1e6 * np.eye(n) for k in keys] + [t <= 1.0]
     prob = cp.Problem(cp.Maximize(t), cons)
     st, secs = sw._solve_clean(prob, "CLARABEL", False)
-    r = {"alpha": alpha, "gamma": math.sqrt(gval) * gref, "status": st, "t_star": None if t.value is None else float(t.value),
-         "margin": 1e-7, "seconds": secs}
-    print(json.dumps(r))
+    r = {"gamma": math.sqrt(gval) * gref, "status": st, "t_star": None if t.value is None else float(t.value),
+         "margin": 1e-7, "seconds": secs, "n_lmis": len(blocks), "n": n}
     return r
 
 

@@ -120,15 +120,16 @@ def check(path):
         print(json.dumps({k: (round(v, 4) if isinstance(v, float) else v) for k, v in r.items()}))
 
 
-def simrms(path):
+def simrms(path, problem_path=PROBLEM, digits=2):
     """The simulation of examples/sound/simulate.py (ISO B 20 m/s, 120 s, seed 11, uniform delays seed 4,
-    integral trigger), reporting RMS suspension travel and RMS dynamic tyre load against passive."""
+    integral trigger) on the network of ``problem_path``, reporting RMS suspension travel and RMS dynamic
+    tyre load against passive (Wk to ``digits`` decimals)."""
     from netsus.faults import Sinusoid
     from netsus.network import IntegralTrigger, Network, UniformDelay
     from netsus.road import ISO8608Road
     from netsus.sim import simulate
 
-    p = load_problem(PROBLEM)
+    p = load_problem(problem_path)
     net = p.network
     road = ISO8608Road(road_class="B", speed=20.0, duration=120.0, seed=11)
     network = Network(sample_period=net.sensor_period, delay=UniformDelay(net.delay_min, net.delay_max), seed=4)
@@ -145,7 +146,7 @@ def simrms(path):
     pw, pt, pf, _ = run(None, 1.0)
     for name, fault in (("rho=1", 1.0), ("rho=0.2", 0.2), ("rho(t)=0.6+0.3sin(0.2t)", Sinusoid(0.6, 0.3, 0.2))):
         w, t, f, rate = run(ctrl, fault)
-        print(f"{name}: Wk {100 * (1 - w / pw):.2f} %, RMS travel {t / pt:.4f} x passive, "
+        print(f"{name}: Wk {100 * (1 - w / pw):.{digits}f} %, RMS travel {t / pt:.4f} x passive, "
               f"RMS dynamic tyre load {f / pf:.4f} x passive, TX rate {rate:.3f}")
 
 

@@ -222,35 +222,12 @@ def walks(m, L_max=16, n_random=40, seed=0):
 
 
 def probe(m, gamma=None):
-    """One margin solve of the age LMI at gamma = 2105 (certify_switched's ceiling); as backoff_direct.probe."""
-    import cvxpy as cp
-    from netsus.design import switched as sw
+    """One margin solve of the age LMI at gamma = 2105 (certify_switched's ceiling): backoff_direct.margin_probe
+    on the paper problem."""
+    sys.path.insert(0, os.path.join(HERE, ".."))
+    from backoff_direct import margin_probe
 
-    P = problem()
-    mdl = sw.switched_model(P, m, max_missed=0)
-    gref = sw.passive_continuous_gain(P, "paper")
-    gval = 1e4 if gamma is None else (gamma / gref) ** 2
-    Dg = sw._balance(mdl, mdl.rho_max)
-    Di = np.linalg.inv(Dg)
-    n, S = mdl.n, mdl.S
-    sc = 1.0 / (gref * math.sqrt(mdl.T / S))
-    Bw, Lw = Di @ mdl.Bw, sc * mdl.Lw
-    nl = Lw.shape[0]
-    keys, blocks = sw._lmi_blocks(mdl, "age", Di, Dg, sc)
-    Pv = {k: cp.Variable((n, n), symmetric=True) for k in keys}
-    t = cp.Variable()
-    size = 2 * n + S + nl
-    cons = []
-    for (_lab, kl, kr, A, Lx) in blocks:
-        Pk, Pn = Pv[kl], Pv[kr]
-        Mx = cp.bmat([[Pk, np.zeros((n, S)), A.T @ Pn, Lx.T], [np.zeros((S, n)), gval * np.eye(S), Bw.T @ Pn, Lw.T],
-                      [Pn @ A, Pn @ Bw, Pn, np.zeros((n, nl))], [Lx, Lw, np.zeros((nl, n)), np.eye(nl)]])
-        cons.append(0.5 * (Mx + Mx.T) >> t * np.eye(size))
-    cons += [Pv[k] << 1e6 * np.eye(n) for k in keys] + [t <= 1.0]
-    prob = cp.Problem(cp.Maximize(t), cons)
-    st, secs = sw._solve_clean(prob, "CLARABEL", False)
-    r = {"gamma": math.sqrt(gval) * gref, "status": st, "t_star": None if t.value is None else float(t.value),
-         "margin": 1e-7, "seconds": secs, "n_lmis": len(blocks), "n": n}
+    r = margin_probe(problem(), m, gamma)
     print(json.dumps(r))
     return r
 
@@ -272,7 +249,9 @@ def certify(path, alpha, out=None, bisect_rtol=0.02):
     print(json.dumps(r, default=str), flush=True)
     if cert.certified and out:
         d = cert.to_dict()
-        d["proven"] = True
+        # as netsus.design.certificate: proven = LMI certified (numpy re-check passed) and the exact lifted
+        # check at every (rho, constant delay) of the grid agrees
+        d["proven"] = bool(cert.certified) and bool(e.get("stable"))
         c = DOFController((m,), (1.0,), name=f"sound-direct paper network x {alpha:g} (certified, switched age LMI)",
                           info={"method": "sound-direct back-off (paper network)", "alpha": alpha, "gamma": cert.gamma,
                                 "certificate": d, "exact": e, "base": path,
@@ -287,31 +266,11 @@ def certify(path, alpha, out=None, bisect_rtol=0.02):
 
 def simrms(path):
     """examples/sound/simulate.py's run (ISO B 20 m/s, 120 s, seed 11, uniform delays 10-50 ms seed 4, integral
-    trigger eps^2 = 0.1, h_M = 1 s) on the paper network: Wk improvement, RMS travel and RMS dynamic tyre load vs passive."""
-    from netsus.faults import Sinusoid
-    from netsus.network import IntegralTrigger, Network, UniformDelay
-    from netsus.road import ISO8608Road
-    from netsus.sim import simulate
+    trigger eps^2 = 0.1, h_M = 1 s) on the paper network: direct.simrms with this PROBLEM."""
+    sys.path.insert(0, os.path.join(HERE, ".."))
+    from direct import simrms as simrms_on
 
-    p = load_problem(PROBLEM)
-    net = p.network
-    road = ISO8608Road(road_class="B", speed=20.0, duration=120.0, seed=11)
-    network = Network(sample_period=net.sensor_period, delay=UniformDelay(net.delay_min, net.delay_max), seed=4)
-    ctrl = DOFController.load(path)
-
-    def run(c, fault):
-        r = simulate(p.plant, road, 120.0, controller=c, network=network, trigger=IntegralTrigger(), fault=fault)
-        m = r.metrics(settle=2.0)
-        wk = [v for k, v in m.items() if "wk" in k.lower() and "rms" in k.lower()][0]
-        k0 = int(np.searchsorted(r.t, 2.0))
-        x1 = np.asarray(r.x)[k0:, 0]
-        return wk, float(np.sqrt(np.mean(x1 ** 2))), float(np.std(np.asarray(r.tyre_load)[k0:])), r.transmission_rate
-
-    pw, pt, pf, _ = run(None, 1.0)
-    for name, fault in (("rho=1", 1.0), ("rho=0.2", 0.2), ("rho(t)=0.6+0.3sin(0.2t)", Sinusoid(0.6, 0.3, 0.2))):
-        w, t, f, rate = run(ctrl, fault)
-        print(f"{name}: Wk {100 * (1 - w / pw):.3f} %, RMS travel {t / pt:.4f} x passive, "
-              f"RMS dynamic tyre load {f / pf:.4f} x passive, TX rate {rate:.3f}")
+    simrms_on(path, PROBLEM, digits=3)
 
 
 if __name__ == "__main__":
