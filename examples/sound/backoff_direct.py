@@ -38,7 +38,6 @@ graph (``switched.age_graph``); >= 1 for one admissible walk means no certificat
 import itertools
 import json
 import math
-import os
 import sys
 import time
 
@@ -297,9 +296,7 @@ def certify(alpha, out=None, bisect_rtol=0.02, b=None, try_direct=True):
                                 "source": "examples/sound/backoff_direct.py", "base": K200,
                                 "blend_with": None if b is None else SOUND,
                                 "units": "input y [m/s^2], output u [N]"})
-        tmp = out + ".tmp"
-        c.save(tmp)
-        os.replace(tmp, out)
+        c.save(out)  # atomic: DOFController.save writes a temporary file, then renames
         print("wrote", out)
     return r
 

@@ -257,9 +257,7 @@ def certify(path, alpha, out=None, bisect_rtol=0.02):
                                 "certificate": d, "exact": e, "base": path,
                                 "source": "examples/sound/paper_direct/paper_direct.py",
                                 "units": "input y [m/s^2], output u [N]"})
-        tmp = out + ".tmp"
-        c.save(tmp)
-        os.replace(tmp, out)
+        c.save(out)  # atomic: DOFController.save writes a temporary file, then renames
         print("wrote", out)
     return r
 
