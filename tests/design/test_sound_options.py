@@ -27,6 +27,7 @@ def sky(c):
     ({"backoff": []}, "non-empty list of gain factors in \\(0, 1\\]"),
     ({"backoff": [0.5, 1.5]}, "gain factors in \\(0, 1\\]"),
     ({"gain_limit": -1.0}, "sound.gain_limit = -1 N/\\(m/s\\^2\\) is outside"),
+    ({"pole_limit": -0.5}, "sound.pole_limit .*rad/s"),
     ({"start": "no-such-file.json"}, "does not exist"),
     ({"colour": "red"}, "unknown key"),
 ])
@@ -103,3 +104,23 @@ def test_direct_route_with_an_unstable_start_fails_clearly():
     p = paper_problem().replace(objective="comfort", sound=SoundOptions(route="direct"))
     with pytest.raises(InfeasibleError, match="is itself unstable"):
         sound_mod.sound_design(p)
+
+
+def test_pole_limit_constraint_against_the_closed_form():
+    """DirectCost(pole_limit=a): 1e3 (exp(-a T) - max |eig(Ad)|), an extra shape constraint the SLSQP sees."""
+    from netsus.design.sound_direct import DirectCost
+
+    p = paper_problem().replace(objective="comfort")
+    T = p.network.controller_period
+    Ad = np.diag([np.exp(-0.5 * T), np.exp(-5.0 * T)])
+    Bd, C = np.ones((2, 1)), np.ones((1, 2))
+    for a in (0.2, 1.0):
+        dc = DirectCost(p, delays=(4,), pole_limit=a)
+        g = dc.pole_constraints(Ad)
+        assert g.shape == (1,) and g[0] == pytest.approx(1e3 * (np.exp(-a * T) - np.exp(-0.5 * T)), rel=1e-12)
+        assert (g[0] > 0) == (a < 0.5) and dc.n_shape == len(dc.shape_constraints(Ad, Bd, C)) == 1
+    plain = DirectCost(p, delays=(4,))
+    assert plain.n_shape == 0 and plain.shape_constraints(Ad, Bd, C).size == 0
+    with pytest.raises(ValueError, match="pole_limit"):
+        DirectCost(p, delays=(4,), pole_limit=-1.0)
+    assert problem_from_dict({"sound": {"pole_limit": 2.0}}).sound.pole_limit == 2.0

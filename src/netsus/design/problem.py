@@ -109,11 +109,16 @@ class FaultSpec:
     effectiveness_min, effectiveness_max : the interval [rho_min, rho_max], 0 <= rho_min <= rho_max
     vertices : polytope vertices used by the design, inside the interval
         (paper, Section IV: (1.0, 0.2); ``(1.0,)`` = non-fault-tolerant design)
+    rate_max : the largest |d rho / dt| [1/s] the sound (switched) certificate may assume. None (default,
+        absent from the TOML): none assumed, the proof covers rho switching arbitrarily every controller tick
+        (abrupt faults included). 0: an unknown constant fault. A number: a fault that develops no faster
+        (the paper's rho(t) = 0.6 + 0.3 sin(0.2 t) has 0.06 1/s). ``switched.certify_switched(rho_rate=...)``.
     """
 
     effectiveness_min: float = 0.2
     effectiveness_max: float = 1.0
     vertices: tuple[float, ...] = (1.0, 0.2)
+    rate_max: float | None = None
 
     def __post_init__(self) -> None:
         lo = v.nonnegative("effectiveness_min", self.effectiveness_min)
@@ -128,6 +133,8 @@ class FaultSpec:
         object.__setattr__(self, "effectiveness_min", lo)
         object.__setattr__(self, "effectiveness_max", hi)
         object.__setattr__(self, "vertices", verts)
+        if self.rate_max is not None:
+            object.__setattr__(self, "rate_max", v.nonnegative("faults.rate_max", self.rate_max, "1/s"))
 
     @property
     def fault_tolerant(self) -> bool:
@@ -245,6 +252,9 @@ class SoundOptions:
     order : controller order of the direct route, an integer >= 1 (default 7)
     gain_limit : direct route only: |K(j 2 pi f)| <= gain_limit [N/(m/s^2)] at f = 0, 0.05 and
         0.1 Hz (keeps held samples from drifting the travel); 0 = no limit (default 200)
+    pole_limit : direct route only: every controller pole left of -pole_limit [rad/s] (0 = no limit,
+        the default); a very slow controller pole is what the switched certificate fails on
+        (docs/design-sound-direct.md, "A slowly developing fault")
     maxiter : SLSQP iterations of the direct route, >= 1 (default 300)
     start : a controller file (DOFController JSON) used as the candidate instead of either
         search; a relative path is read from the problem file's folder
@@ -256,6 +266,7 @@ class SoundOptions:
     order: int = 7
     gain_limit: float = 200.0
     maxiter: int = 300
+    pole_limit: float = 0.0
     start: str | None = None
     backoff: tuple[float, ...] = SOUND_BACKOFF
 
@@ -269,6 +280,7 @@ class SoundOptions:
             object.__setattr__(self, name, int(val))
         object.__setattr__(self, "gain_limit", v.in_range("sound.gain_limit", self.gain_limit, 0.0, np.inf,
                                                           "N/(m/s^2)"))
+        object.__setattr__(self, "pole_limit", v.nonnegative("sound.pole_limit", self.pole_limit, "rad/s"))
         alphas = tuple(float(a) for a in self.backoff)
         if not alphas or any(not (0.0 < a <= 1.0) for a in alphas):
             raise ValueError(f"sound.backoff = {list(self.backoff)!r} must be a non-empty list of gain factors "

@@ -15,7 +15,9 @@
    (Lyapunov matrices indexed by the held-sample age, one LMI per admissible age transition of the
    FIFO/drop-stale hold and per rho vertex): exponential stability and
    ``||z||_2 <= gamma ||w||_2`` for every delay pattern, trigger, loss pattern with at most
-   ``max_missed`` consecutive undelivered samples, FIFO/drop-stale, and time-varying rho.
+   ``max_missed`` consecutive undelivered samples, FIFO/drop-stale, and time-varying rho (switching
+   arbitrarily every tick, or, with ``[faults] rate_max``, no faster than that rate: rho-dependent
+   Lyapunov matrices, ``switched.certify_switched(rho_rate=...)``).
 3. **Back-off**: if the candidate fails the exact checks or the certificate, its gain is
    scaled (``u -> alpha u``, alpha from ``[sound] backoff``, default ``BACKOFF``); if no alpha works,
    :class:`InfeasibleError` says why. An uncertified controller is never returned.
@@ -94,10 +96,28 @@ def certify(controller: DOFController, problem, tl=None, gamma_guess=None) -> di
 LYAPUNOV = "age"
 
 
+def rho_rate_per_tick(problem) -> float | None:
+    """``problem.faults.rate_max`` [1/s] times the controller period: the certificate's bound on
+    ``|rho_(n+1) - rho_n|`` (None: arbitrary switching)."""
+    r = problem.faults.rate_max
+    return None if r is None else float(r) * problem.network.controller_period
+
+
+def sound_assumptions(problem) -> list[str]:
+    """:data:`SOUND_ASSUMPTIONS`, with the rate bound on rho when ``problem.faults.rate_max`` is set."""
+    r = problem.faults.rate_max
+    if r is None:
+        return list(SOUND_ASSUMPTIONS)
+    what = "rho constant (an unknown constant fault)" if r == 0 else f"|d rho/dt| <= {r:g} 1/s"
+    return [SOUND_ASSUMPTIONS[0] + f" Certified only for {what} ([faults] rate_max); abrupt jumps of rho are "
+            "NOT covered.", *SOUND_ASSUMPTIONS[1:]]
+
+
 def _certify_switched(problem, m: ControllerMatrices, max_missed: int):
     from .switched import certify_switched
 
-    return certify_switched(problem, m, max_missed=max_missed, output="paper", lyapunov=LYAPUNOV)
+    return certify_switched(problem, m, max_missed=max_missed, output="paper", lyapunov=LYAPUNOV,
+                            rho_rate=rho_rate_per_tick(problem))
 
 
 def switched_trigger_statement(max_missed: int) -> dict:
@@ -116,7 +136,7 @@ def direct_candidate(problem, opts: SoundOptions) -> tuple[ControllerMatrices, d
     from .sound_direct import DirectCost, direct_tune, lti_lqg, truncate_discrete
 
     gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
-    cost = DirectCost(problem, margin=0.999, gain_limit=gl)
+    cost = DirectCost(problem, margin=0.999, gain_limit=gl, pole_limit=opts.pole_limit)
     d0 = min(cost.delays)
     full = lti_lqg(problem, d0, dict(DIRECT_START_WEIGHTS), DIRECT_START_NOISE)
     radius = float(np.max(np.abs(np.linalg.eigvals(full[0]))))
@@ -130,7 +150,8 @@ def direct_candidate(problem, opts: SoundOptions) -> tuple[ControllerMatrices, d
     ctrl, info = direct_tune(problem, start, cost=cost, maxiter=opts.maxiter, method="slsqp")
     summary = cost.summary(*info["discrete"])
     return ctrl, {"search": f"sound_direct (SLSQP on the exact sampled-data cost, order {opts.order}, "
-                            f"|K| <= {opts.gain_limit:g} N/(m/s^2) at {list(DIRECT_GAIN_LIMIT_HZ)} Hz)",
+                            f"|K| <= {opts.gain_limit:g} N/(m/s^2) at {list(DIRECT_GAIN_LIMIT_HZ)} Hz"
+                            + (f", controller poles left of -{opts.pole_limit:g} rad/s" if opts.pole_limit else "") + ")",
                   "evaluations": info.get("evaluations"), "worst_wk_pct_tuned": summary.get("worst_wk_pct")}
 
 
@@ -194,12 +215,12 @@ def sound_design(problem, *, order: int = 6, controller: DOFController | None = 
         info = {"sound_certificate": d, "alpha": alpha, "backoff": tried, "tuning": tinfo,
                 "rms_grid": ev["rows"], "passive_rms": {k: float(np.sqrt(v)) for k, v in cm.passive.items()},
                 "worst_wk_improvement_pct": ev["worst_wk_pct"], "design_seconds": time.perf_counter() - t0,
-                "trigger_coverage": switched_trigger_statement(max_missed), "assumptions": SOUND_ASSUMPTIONS,
+                "trigger_coverage": switched_trigger_statement(max_missed), "assumptions": sound_assumptions(problem),
                 "margins": cert.margins, "n_solves": None, "lmi_sizes": [cert.lmi_size] * cert.n_lmis,
                 "n_variables": cert.n_variables, "solve_seconds": cert.solve_seconds}
         route = "given" if "given" in tinfo else ("direct" if opts.route == "direct" else "LQG/H2 comfort")
         out = DOFController((m,), (1.0,), name=f"sound ({route}, order {m.order}, gain factor {alpha:g})",
-                            info={"method": "sound", "gamma": cert.gamma, "assumptions": SOUND_ASSUMPTIONS,
+                            info={"method": "sound", "gamma": cert.gamma, "assumptions": sound_assumptions(problem),
                                   "units": "input y [m/s^2], output u [N]"})
         return out, cert.gamma, info
     why = "; ".join(f"alpha={e['alpha']:g}: {e.get('why', '?')}" for e in tried[-3:])

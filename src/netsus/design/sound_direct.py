@@ -121,7 +121,8 @@ class DirectCost:
     """Exact mean squares of a tick-rate LTI controller ``(Ad, Bd, C)`` on a (rho, delay) grid."""
 
     def __init__(self, problem, rhos=(1.0, 0.6, 0.2), delays=None, beta: float = 200.0, mu: float = 1e3,
-                 margin: float = 1.0, mode: str = "softmax", continuous: bool = True, gain_limit=()):
+                 margin: float = 1.0, mode: str = "softmax", continuous: bool = True, gain_limit=(),
+                 pole_limit: float = 0.0):
         from .sound_tune import CostModel
 
         self.cm = CostModel(problem, rhos=rhos, delays=delays)
@@ -143,6 +144,13 @@ class DirectCost:
         # controller a constant, but the event trigger (h_M = 1 s) and random delays hold samples, and a
         # large low-frequency gain turns a held value into a force offset (docs/design-sound-direct.md).
         self.gain_limit = tuple((float(f), float(k)) for f, k in gain_limit)
+        # pole_limit a [rad/s]: every controller pole inside the circle of radius exp(-a T) (a continuous pole
+        # left of -a). A very slow controller pole (the LQG's near-integrator of the accelerometer, ~0.5 rad/s
+        # under a large gain limit) is what the switched certificate cannot handle (docs/design-sound-direct.md,
+        # "A slowly developing fault"); 0 = no limit.
+        self.pole_limit = float(pole_limit)
+        if not (math.isfinite(self.pole_limit) and self.pole_limit >= 0.0):
+            raise ValueError(f"pole_limit = {pole_limit!r} must be a finite number >= 0 [rad/s]")
         self.evaluations = 0
 
     def periodic(self, Ad, Bd, C, rho: float, d: int):
@@ -197,12 +205,28 @@ class DirectCost:
             out.append(1.0 - abs(g) ** 2 / k ** 2)
         return np.array(out)
 
+    def pole_constraints(self, Ad) -> np.ndarray:
+        """``1e3 (exp(-pole_limit T) - max |eig(Ad)|)`` (>= 0 when met); empty without a pole limit."""
+        if self.pole_limit <= 0.0:
+            return np.zeros(0)
+        r = float(np.max(np.abs(np.linalg.eigvals(Ad)))) if Ad.size else 0.0
+        return np.array([1e3 * (math.exp(-self.pole_limit * self.T) - r)])
+
+    def shape_constraints(self, Ad, Bd, C) -> np.ndarray:
+        """The controller-shape constraints (>= 0 when met): :meth:`gain_constraints`, :meth:`pole_constraints`."""
+        return np.concatenate([self.gain_constraints(Ad, Bd, C), self.pole_constraints(Ad)])
+
+    @property
+    def n_shape(self) -> int:
+        """How many entries :meth:`shape_constraints` returns."""
+        return len(self.gain_limit) + (1 if self.pole_limit > 0.0 else 0)
+
     def __call__(self, Ad, Bd, C) -> float:
         if self.continuous and not realisable(Ad):
             return math.inf
         top = max(self.rhos)
         vals, pen = [], 0.0
-        for x in self.gain_constraints(Ad, Bd, C):
+        for x in self.shape_constraints(Ad, Bd, C):
             pen += min(0.0, x) ** 2
         for r in self.rhos:
             for d in self.delays:
@@ -240,7 +264,7 @@ class DirectCost:
                 if r == top:
                     vals.append(ms["wk"] / self.pm["wk"])
                 g.extend(1.0 - ms[k] / b for k, b in self.lim.items())
-        g.extend(self.gain_constraints(Ad, Bd, C))
+        g.extend(self.shape_constraints(Ad, Bd, C))
         return self._aggregate(vals), np.array(g)
 
     def summary(self, Ad, Bd, C) -> dict:
@@ -494,7 +518,7 @@ def _slsqp(cost, unpack, th0, T, maxiter, best, verbose, h: float = 1e-7):
                 J, g = cost.vector(*M)
                 Jp = cost(*M)
             except (ValueError, np.linalg.LinAlgError, OverflowError):
-                J, g, Jp = 1e3, -np.ones(len(cost.rhos) * len(cost.delays) * len(cost.lim) + len(cost.gain_limit)), math.inf
+                J, g, Jp = 1e3, -np.ones(len(cost.rhos) * len(cost.delays) * len(cost.lim) + cost.n_shape), math.inf
             if Jp < best["J"]:
                 best["J"], best["th"] = Jp, th.copy()
             if len(cache) > 4:

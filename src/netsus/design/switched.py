@@ -95,6 +95,30 @@ involves only that tick's rho (held over the tick, as in the simulator) and the 
 rho(t) piecewise constant on ticks. (A quadratic-in-rho form, such as the non-Schur
 ``A' P A``, would not allow this.)
 
+**Rate-bounded rho** (``rho_rate = d``, a number). The common ``P_a`` above must hold for rho switching
+between its extremes every tick, which is a strong claim: a controller can be stable at every constant rho
+and unstable when rho alternates at 400 Hz (docs/design-sound.md). For faults that develop no faster than
+``|rho_{n+1} - rho_n| <= d`` (``d = 0``: an unknown constant fault) the Lyapunov matrices may depend on
+rho, ``V_n = xi' P_{a_n}(rho_n) xi``, and each edge gets a slack matrix ``G`` (de Oliveira, Bernussou &
+Geromel, Syst. Control Lett. 37(4), 1999; parameter-dependent Lyapunov functions for rate-bounded parameters as
+in Daafouz & Bernussou, Syst. Control Lett. 43(5), 2001)::
+
+    [[P_a(rho),  0,        A(rho)' G',  Lx(rho)'],
+     [0,         g T_s I,  B_w' G',     L_w'    ],
+     [G A(rho),  G B_w,    G + G' - P_a'(rho+), 0],
+     [Lx(rho),   L_w,      0,           I       ]]  > 0
+
+(``_edge_matrix``: it implies the Schur form above with ``P_k = P_a(rho)``, ``P_{k+1} = P_a'(rho+)``).
+``P_a(rho)`` is continuous and piecewise affine: the variables are its values at the knots of ``rho_pieces``
+equal pieces of ``[rho_min, rho_max]`` (:func:`rho_knots`; one piece: affine, ``P_a + rho P1_a``). On each part
+``{rho in piece i, rho+ in piece j, |rho+ - rho| <= d}`` (:func:`rho_regions`, a convex polygon) every block is
+affine in ``(rho, rho+)`` jointly (``G``, one per edge and piece ``i``, is constant there), so by concavity of the
+smallest eigenvalue the LMI holds on the part if it holds at its vertices; the parts cover every pair a tick can
+see. ``P_a(rho) > 0`` everywhere if it holds at the knots. Summing along the walk then proves the same statement
+as below for every rho sequence inside the rate bound (and nothing for faster changes: an abrupt jump of rho is
+outside the claim). With ``P_a(rho)`` constant and ``G = P_a'`` it is the arbitrary-switching LMI, so a rate
+bound never gives a larger gamma, nor does refining the pieces (2 -> 4, say) (up to solver accuracy).
+
 **What it proves.** Summing the inequality from ``xi_0 = 0``: ``||z||_2 <= gamma ||w||_2`` for
 every road velocity ``w`` piecewise constant on the sub-steps ``T / S`` (what the simulator
 feeds), every delay pattern in ``[tau_m, tau_M]``, every trigger, FIFO or drop-stale
@@ -344,6 +368,35 @@ class SwitchedCertificate:
     lyapunov: str = "phase"
     P_keys: tuple | None = None
     n_solves: int | None = None
+    rho_rate: float | None = None
+    P_knots: tuple | None = None
+    rho_knots: tuple | None = None
+
+    def lyapunov_matrix(self, index: int, rho: float | None = None) -> np.ndarray:
+        """``P`` of the ``index``-th key (``P_keys``) at effectiveness ``rho`` (SI coordinates): the common matrix,
+        or, with a rate bound, the piecewise-linear interpolation of the knot matrices at ``rho_knots``."""
+        if self.P_knots is None:
+            return self.P[index]
+        kn = self.rho_knots
+        if len(kn) == 1:
+            return self.P_knots[index][0]
+        if not (kn[0] - 1e-12 <= rho <= kn[-1] + 1e-12):
+            raise ValueError(f"rho = {rho} is outside the certified interval [{kn[0]:g}, {kn[-1]:g}]")
+        i = min(int(np.searchsorted(kn, rho, side="right")) - 1, len(kn) - 2)
+        i = max(i, 0)
+        w = (rho - kn[i]) / (kn[i + 1] - kn[i])
+        return (1.0 - w) * self.P_knots[index][i] + w * self.P_knots[index][i + 1]
+
+    def rho_claim(self) -> str:
+        """The class of effectiveness sequences the proof covers."""
+        m = self.model
+        box = f"[{m.rho_min:g}, {m.rho_max:g}]"
+        if self.rho_rate is None:
+            return f"every time-varying rho(t) in {box} (held over ticks, switching arbitrarily)"
+        if self.rho_rate == 0:
+            return f"every constant (unknown) rho in {box}"
+        return (f"every rho(t) in {box} held over ticks with |rho_(n+1) - rho_n| <= {self.rho_rate:g} per tick "
+                f"(|d rho/dt| <= {self.rho_rate / m.T:g} 1/s)")
 
     def coverage(self) -> dict:
         m = self.model
@@ -351,8 +404,7 @@ class SwitchedCertificate:
             "proven_statement": ("exponential stability and ||z||_2 <= gamma ||w||_2 (zero initial state) of the 400 Hz loop for "
                        f"every delay pattern in [tau_m, tau_M] (held sample age {m.d_min}..{m.age_max} ticks), every "
                        f"trigger (periodic, relative, integral, dynamic) and loss pattern with at most {m.max_missed} "
-                       "consecutive undelivered samples, FIFO or drop-stale receiver, and every time-varying "
-                       f"rho(t) in [{m.rho_min:g}, {m.rho_max:g}] (held over ticks)"),
+                       "consecutive undelivered samples, FIFO or drop-stale receiver, and " + self.rho_claim()),
             "input_class": f"road velocity w = zr' piecewise constant on T/{m.S} = {m.T / m.S * 1e3:g} ms (as the simulator)",
             "output": {"paper": "z = [zs''; x1] (C2, D2 of eq. 2), continuous time between ticks (Van Loan)",
                        "wk": "ISO 2631-1 Wk-weighted zs'' (continuous time between ticks)"}[m.output],
@@ -361,7 +413,9 @@ class SwitchedCertificate:
                 f"more than {m.max_missed} consecutive undelivered samples (an event trigger needs h_M <= "
                 f"{(m.max_missed + 1)} h to be covered; longer gaps are validated by simulation only)",
                 "sensor/controller clock drift; non-linear plant effects (the linear 400 Hz model is the implemented system)",
-            ],
+            ] + ([] if self.rho_rate is None else
+                 ["rho changing faster than the rate bound (an abrupt fault, a jump of rho, is NOT covered unless the "
+                  "rate bound allows it; rho_rate = None covers every switching sequence)"]),
         }
 
     def to_dict(self) -> dict:
@@ -371,7 +425,8 @@ class SwitchedCertificate:
                 "max_missed": m.max_missed, "held_age_ticks": [m.d_min, m.age_max], "buffer_samples": m.K,
                 "substeps": m.S, "output": m.output, "n_lmis": self.n_lmis, "lmi_size": self.lmi_size,
                 "n_variables": self.n_variables, "solve_seconds": self.solve_seconds, "lyapunov": self.lyapunov,
-                "n_solves": self.n_solves,
+                "n_solves": self.n_solves, "rho_rate_per_tick": self.rho_rate,
+                "rho_pieces": None if self.rho_knots is None else max(len(self.rho_knots) - 1, 1),
                 "min_margin": (min(self.margins.values()) if self.margins else None), **self.coverage()}
 
 
@@ -527,27 +582,176 @@ def _solve_clean(prob, solver: str, verbose: bool):
     return str(prob.status), time.perf_counter() - t0
 
 
-def _lmi_blocks(mdl: SwitchedModel, lyapunov: str, Di, Dg, sc):
-    """(label, left key, right key, A, Lx) per LMI; the keys name the Lyapunov matrices."""
-    rhos = sorted({mdl.rho_min, mdl.rho_max})
+def _check_rate(rho_rate) -> float:
+    r = float(rho_rate)
+    if not (r >= 0.0 and math.isfinite(r)):
+        raise ValueError(f"rho_rate = {rho_rate} must be a finite number >= 0 (effectiveness change per tick, 1/tick)")
+    return r
+
+
+def _clip_band(box, d: float) -> tuple[tuple[float, float], ...]:
+    """Vertices of ``box = (a, b, c, e)`` (rho in [a, b], rho+ in [c, e]) cut by the band ``|rho+ - rho| <= d``
+    (Sutherland-Hodgman clipping of the rectangle by two half-planes); empty if they meet in less than a segment."""
+    a, b, c, e = box
+    if d == 0.0:
+        s0, s1 = max(a, c), min(b, e)
+        return ((s0, s0), (s1, s1)) if s1 > s0 else ()
+    poly = [(a, c), (b, c), (b, e), (a, e)]
+    for sgn in (1.0, -1.0):                               # keep sgn (rho+ - rho) <= d
+        f = [sgn * (y - x) - d for (x, y) in poly]
+        out = []
+        for k in range(len(poly)):
+            p0, p1, f0, f1 = poly[k], poly[(k + 1) % len(poly)], f[k], f[(k + 1) % len(poly)]
+            if f0 <= 0.0:
+                out.append(p0)
+            if (f0 < 0.0 < f1) or (f1 < 0.0 < f0):
+                t = f0 / (f0 - f1)
+                out.append((p0[0] + t * (p1[0] - p0[0]), p0[1] + t * (p1[1] - p0[1])))
+        poly = out
+        if not poly:
+            return ()
+    pts = []
+    for q in poly:
+        if all(abs(q[0] - r[0]) > 1e-15 or abs(q[1] - r[1]) > 1e-15 for r in pts):
+            pts.append(q)
+    return tuple(pts) if len(pts) >= 2 else ()
+
+
+def rho_knots(rho_min: float, rho_max: float, pieces: int = 1) -> tuple[float, ...]:
+    """The knots of the piecewise-affine ``P_a(rho)``: ``pieces`` equal pieces of ``[rho_min, rho_max]``."""
+    k = int(pieces)
+    if k < 1:
+        raise ValueError(f"rho_pieces = {pieces} must be an integer >= 1")
+    lo, hi = float(rho_min), float(rho_max)
+    return (lo,) if hi == lo else tuple(float(x) for x in np.linspace(lo, hi, k + 1))
+
+
+def rho_regions(rho_min: float, rho_max: float, rho_rate: float, pieces: int = 1):
+    """``((i, j, vertices), ...)``: the pairs ``(rho_n, rho_{n+1})`` with ``|rho_{n+1} - rho_n| <= rho_rate``, split
+    by the pieces ``i`` of ``rho_n`` and ``j`` of ``rho_{n+1}`` (:func:`rho_knots`); each part is a convex polygon on
+    which the edge LMI is affine, so its vertices suffice. A single point interval gives ``((0, 0, ((r, r),)),)``."""
+    d = _check_rate(rho_rate)
+    kn = rho_knots(rho_min, rho_max, pieces)
+    if len(kn) == 1:
+        return ((0, 0, ((kn[0], kn[0]),)),)
     out = []
+    for i in range(len(kn) - 1):
+        for j in range(len(kn) - 1):
+            v = _clip_band((kn[i], kn[i + 1], kn[j], kn[j + 1]), d)
+            if v:
+                out.append((i, j, v))
+    return tuple(out)
+
+
+def rho_vertices(rho_min: float, rho_max: float, rho_rate: float | None) -> tuple[tuple[float, float], ...]:
+    """Vertices ``(rho_n, rho_{n+1})`` of the effectiveness pairs one tick may see (one piece).
+
+    ``rho_rate`` None: arbitrary switching (only ``rho_n`` matters then: the two ends, see
+    :func:`certify_switched`). Otherwise the polygon ``{rho, rho+ in [rho_min, rho_max], |rho+ - rho| <= rho_rate}``
+    (the square cut by a band): ``(rho_min, rho_min), (rho_min, rho_min + d), (rho_max - d, rho_max),
+    (rho_max, rho_max), (rho_max, rho_max - d), (rho_min + d, rho_min)`` with ``d = min(rho_rate, rho_max - rho_min)``;
+    ``rho_rate = 0`` (a constant fault) leaves the diagonal's two ends.
+    """
+    lo, hi = float(rho_min), float(rho_max)
+    if rho_rate is None:
+        return tuple((r, r) for r in sorted({lo, hi}))
+    return rho_regions(lo, hi, rho_rate, 1)[0][2]
+
+
+@dataclass(frozen=True)
+class _Block:
+    """One LMI: edge ``kl -> kr`` at the vertex ``(rho, rho_next)`` (scaled ``A``, ``Lx``); ``slack`` names its G;
+    ``wl``, ``wr``: the knot weights ``((q, c), ...)`` of ``P_kl(rho)`` and ``P_kr(rho_next)`` (None: no rho
+    dependence)."""
+
+    label: str
+    kl: object
+    kr: object
+    A: np.ndarray
+    Lx: np.ndarray
+    rho: float
+    rho_next: float
+    slack: object = None
+    wl: tuple | None = None
+    wr: tuple | None = None
+
+
+def _knot_weights(knots, piece: int, rho: float) -> tuple:
+    """``P(rho) = sum c_q P_q`` on piece ``piece`` (linear interpolation between its two knots)."""
+    if len(knots) == 1:
+        return ((0, 1.0),)
+    a, b = knots[piece], knots[piece + 1]
+    w = min(max((rho - a) / (b - a), 0.0), 1.0)
+    return ((piece, 1.0 - w), (piece + 1, w))
+
+
+def _lmi_blocks(mdl: SwitchedModel, lyapunov: str, Di, Dg, sc, rho_rate: float | None = None, rho_pieces: int = 1):
+    """Lyapunov-matrix keys and one :class:`_Block` per LMI (edge x rho vertex, or edge x region x vertex)."""
     if lyapunov == "phase":
         keys = tuple(range(mdl.N))
-        for k in range(mdl.N):
-            for (j, A0, A1, L0, L1) in mdl.modes[k]:
-                for rho in rhos:
-                    out.append((f"phase {k}, slot {j}, rho {rho:g}", k, (k + 1) % mdl.N,
-                                Di @ (A0 + rho * A1) @ Dg, sc * (L0 + rho * L1) @ Dg))
+        edges = [(f"phase {k}, slot {j}", k, (k + 1) % mdl.N, (k, j), m)
+                 for k in range(mdl.N) for m in mdl.modes[k] for j in (m[0],)]
     elif lyapunov == "age":
         keys, trans = age_graph(mdl)
-        for (a, b) in trans:
-            A0, A1, L0, L1 = next(m[1:] for m in mdl.modes[a % mdl.N] if m[0] == a // mdl.N)
-            for rho in rhos:
-                out.append((f"age {a} -> {b}, rho {rho:g}", a, b, Di @ (A0 + rho * A1) @ Dg,
-                            sc * (L0 + rho * L1) @ Dg))
+        edges = [(f"age {a} -> {b}", a, b, (a, b), next(m for m in mdl.modes[a % mdl.N] if m[0] == a // mdl.N))
+                 for (a, b) in trans]
     else:
         raise ValueError(f"lyapunov = {lyapunov!r} is not known; allowed: {', '.join(LYAPUNOV_KINDS)}")
+    out = []
+    if rho_rate is None:
+        for (lab, kl, kr, edge, (_j, A0, A1, L0, L1)) in edges:
+            for (r, _rn) in rho_vertices(mdl.rho_min, mdl.rho_max, None):
+                out.append(_Block(f"{lab}, rho {r:g}", kl, kr, Di @ (A0 + r * A1) @ Dg, sc * (L0 + r * L1) @ Dg, r, r))
+        return keys, out
+    knots = rho_knots(mdl.rho_min, mdl.rho_max, rho_pieces)
+    regions = rho_regions(mdl.rho_min, mdl.rho_max, rho_rate, rho_pieces)
+    for (lab, kl, kr, edge, (_j, A0, A1, L0, L1)) in edges:
+        for (i, j, verts) in regions:
+            for (r, rn) in verts:
+                out.append(_Block(f"{lab}, rho {r:g} -> {rn:g}" + (f" (pieces {i}, {j})" if len(knots) > 2 else ""),
+                                  kl, kr, Di @ (A0 + r * A1) @ Dg, sc * (L0 + r * L1) @ Dg, r, rn,
+                                  slack=(edge, i), wl=_knot_weights(knots, i, r), wr=_knot_weights(knots, j, rn)))
     return keys, out
+
+
+def _lyap(V: dict, key, weights=None):
+    """``P_key`` (no rho dependence) or ``sum c_q P_key,q`` over the knot weights."""
+    if weights is None:
+        return V[("P", key)]
+    return sum(c * V[("P", key, q)] for q, c in weights)
+
+
+def _knot_list(knots):
+    """Weights selecting each knot matrix (positivity and the bound are imposed at the knots; the interpolation
+    between two positive definite knot matrices is positive definite); ``(None,)`` without rho dependence."""
+    return tuple(((q, 1.0),) for q in range(len(knots))) if knots else (None,)
+
+
+def _edge_matrix(bmat, V: dict, b: _Block, gam, Bw, Lw):
+    """The LMI matrix of one block (module docstring), in cvxpy (``bmat = cp.bmat``) or numpy (``np.block``).
+
+    Without a slack (arbitrary rho): ``[[P_k, 0, A' P+, Lx'], [0, g I, Bw' P+, Lw'], [P+ A, P+ Bw, P+, 0],
+    [Lx, Lw, 0, I]]``. With the slack G of the edge (rate-bounded rho, de Oliveira, Bernussou & Geromel,
+    Syst. Control Lett. 37(4), 1999): ``P+ A -> G A``, ``P+ Bw -> G Bw`` and the (3,3) block ``G + G' - P+``,
+    with ``P_k = P_k(rho)``, ``P+ = P_{k'}(rho_next)``. Since ``(G - P+) P+^{-1} (G - P+)' >= 0``, i.e.
+    ``G P+^{-1} G' >= G + G' - P+``, the matrix with the (3,3) block ``G P+^{-1} G'`` is positive definite too
+    (and ``G`` is non-singular); the congruence ``diag(I, I, G^{-1}, I)`` turns it into the slack-free form with
+    ``P+^{-1}`` in that block, whose Schur complement is ``[A Bw]' P+ [A Bw] - diag(P_k, g I) + [Lx Lw]'[Lx Lw] < 0``.
+    ``G = P+`` recovers the slack-free form exactly.
+    """
+    n, S, nl = b.A.shape[0], Bw.shape[1], Lw.shape[0]
+    Pk = _lyap(V, b.kl, b.wl)
+    Pn = _lyap(V, b.kr, b.wr)
+    if b.slack is None:
+        GA, GB, C = Pn @ b.A, Pn @ Bw, Pn
+    else:
+        G = V[("G", b.slack)]
+        GA, GB, C = G @ b.A, G @ Bw, G + G.T - Pn
+    Z = np.zeros
+    return bmat([[Pk, Z((n, S)), GA.T, b.Lx.T],
+                 [Z((S, n)), gam * np.eye(S), GB.T, Lw.T],
+                 [GA, GB, C, Z((n, nl))],
+                 [b.Lx, Lw, Z((nl, n)), np.eye(nl)]])
 
 
 def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int = 4, output: str = "paper",
@@ -555,7 +759,8 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
                      p_max: float = 1e6, backoff: float = 1e-3, solver: str = "CLARABEL",
                      raise_on_fail: bool = False, model: SwitchedModel | None = None, tolerance: float = 1e-8,
                      verbose: bool = False, g_max: float = 1e4, bisect_rtol: float = 0.02,
-                     try_direct: bool = True) -> SwitchedCertificate:
+                     try_direct: bool = True, rho_rate: float | None = None,
+                     rho_pieces: int = 1) -> SwitchedCertificate:
     """Minimise gamma^2 subject to the switched LMIs; re-check in numpy.
 
     ``controller``: a fixed ``DOFController`` / ``ControllerMatrices`` or None (passive).
@@ -565,6 +770,11 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
     59(6), 2014) or ``"phase"`` (``P_k``, k = n mod N, and arbitrary switching among the held slots allowed at
     each phase; the special case ``P_a = P_{a mod N}`` of ``"age"``, so never a lower gamma).
     ``gamma_ref`` normalises the output (default: the continuous passive H-infinity level).
+    ``rho_rate``: None (default) proves the claim for every rho sequence, switching arbitrarily every tick
+    (common ``P_a`` for all rho). A number ``d >= 0`` proves it for every sequence with
+    ``|rho_{n+1} - rho_n| <= d`` per tick (``d = 0``: an unknown constant fault), with rho-dependent
+    ``P_a(rho)``, affine on each of ``rho_pieces`` equal pieces of the interval and continuous (the knot matrices
+    are the variables), and one slack ``G`` per edge and piece (module docstring, "Rate-bounded rho").
     Returns a :class:`SwitchedCertificate` (``certified=False`` with the reason if infeasible,
     unless ``raise_on_fail``).
     """
@@ -586,23 +796,33 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
     Bw = Di @ mdl.Bw
     Lw = sc * mdl.Lw
     nl = Lw.shape[0]
-    keys, blocks = _lmi_blocks(mdl, lyapunov, Di, Dg, sc)
-    P = {key: cp.Variable((n, n), symmetric=True) for key in keys}
+    if rho_rate is None and int(rho_pieces) != 1:
+        raise ValueError(f"rho_pieces = {rho_pieces} needs a rate bound (rho_rate); without one P_a is common to all rho")
+    keys, blocks = _lmi_blocks(mdl, lyapunov, Di, Dg, sc, rho_rate, rho_pieces)
+    param = rho_rate is not None
+    knots = rho_knots(mdl.rho_min, mdl.rho_max, rho_pieces) if param else ()
+    V = {}
+    for key in keys:
+        if param:
+            for q in range(len(knots)):
+                V[("P", key, q)] = cp.Variable((n, n), symmetric=True)
+        else:
+            V[("P", key)] = cp.Variable((n, n), symmetric=True)
+    if param:
+        for b in blocks:
+            if ("G", b.slack) not in V:
+                V[("G", b.slack)] = cp.Variable((n, n))
     g = cp.Variable(nonneg=True)
     gpar = cp.Parameter(nonneg=True)
     t = cp.Variable()
     size = 2 * n + S + nl
     lmi_g, lmi_t = [], []
-    for (_lab, kl, kr, A, Lx) in blocks:
-        Pk, Pn = P[kl], P[kr]
+    for b in blocks:
         for gam, store, tt in ((g, lmi_g, margin), (gpar, lmi_t, t)):
-            Mx = cp.bmat([[Pk, np.zeros((n, S)), A.T @ Pn, Lx.T],
-                          [np.zeros((S, n)), gam * np.eye(S), Bw.T @ Pn, Lw.T],
-                          [Pn @ A, Pn @ Bw, Pn, np.zeros((n, nl))],
-                          [Lx, Lw, np.zeros((nl, n)), np.eye(nl)]])
+            Mx = _edge_matrix(cp.bmat, V, b, gam, Bw, Lw)
             store.append(0.5 * (Mx + Mx.T) >> tt * np.eye(size))
-    pbound = [P[key] << p_max * np.eye(n) for key in keys]
-    nvar = len(keys) * n * (n + 1) // 2 + 1
+    pbound = [_lyap(V, key, wq) << p_max * np.eye(n) for key in keys for wq in _knot_list(knots)]
+    nvar = sum(int(np.prod(x.shape)) if not x.is_symmetric() else n * (n + 1) // 2 for x in V.values()) + 1
     what = {"phase": "periodic (phase-dependent) Lyapunov function for arbitrary switching of the held slot",
             "age": "held-age-dependent Lyapunov function on the age graph"}[lyapunov]
     t0 = time.perf_counter()
@@ -622,7 +842,7 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
         if raise_on_fail:
             raise InfeasibleError(msg)
         return SwitchedCertificate(False, None, status, {}, mdl, secs, len(blocks), size, nvar, message=msg,
-                                   lyapunov=lyapunov)
+                                   lyapunov=lyapunov, rho_rate=rho_rate)
     # stage 2: gamma^2 fixed slightly above, maximise the smallest eigenvalue (a central, well-conditioned
     # point) and re-check that point in numpy. If stage 1 failed numerically (it often stalls near the
     # optimum, where P grows), bisect gamma^2 on this well-conditioned feasibility problem instead.
@@ -635,7 +855,8 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
             st2, _ = solve_problem(prob_t, solver, max_iters=500, verbose=verbose, tolerance=1e-8)
         tv = None if t.value is None or st2 not in ("optimal", "optimal_inaccurate") else float(t.value)
         ok = tv is not None and tv > margin
-        Pg = {key: 0.5 * (p.value + p.value.T) for key, p in P.items()} if ok else None
+        Pg = {key: (0.5 * (x.value + x.value.T) if key[0] != "G" else np.array(x.value)) for key, x in V.items()} \
+            if ok else None
         if ok:
             found.append((gval, Pg))
         return ok, Pg, st2, tv
@@ -699,18 +920,13 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
         if raise_on_fail:
             raise InfeasibleError(msg)
         return SwitchedCertificate(False, None, status if status == "infeasible" else "not_certified", {}, mdl, secs,
-                                   len(blocks), size, nvar, message=msg, lyapunov=lyapunov, n_solves=n_solves)
+                                   len(blocks), size, nvar, message=msg, lyapunov=lyapunov, n_solves=n_solves, rho_rate=rho_rate)
     def checks_at(gv, Pg):
-        checks = []
-        for (lab, kl, kr, A, Lx) in blocks:
-            Pk, Pn = Pg[kl], Pg[kr]
-            Mx = np.block([[Pk, np.zeros((n, S)), A.T @ Pn, Lx.T],
-                           [np.zeros((S, n)), gv * np.eye(S), Bw.T @ Pn, Lw.T],
-                           [Pn @ A, Pn @ Bw, Pn, np.zeros((n, nl))],
-                           [Lx, Lw, np.zeros((nl, n)), np.eye(nl)]])
-            checks.append(LmiCheck(lab, Mx, "pos"))
+        checks = [LmiCheck(b.label, _edge_matrix(np.block, Pg, b, gv, Bw, Lw), "pos") for b in blocks]
         for key in keys:
-            checks.append(LmiCheck(f"P_{key} > 0", Pg[key], "pos"))
+            for wq in _knot_list(knots):
+                checks.append(LmiCheck(f"P_{key}" + (f"(rho={knots[wq[0][0]]:g})" if wq else "") + " > 0",
+                                       _lyap(Pg, key, wq), "pos"))
         return checks
 
     # the search ends at the smallest feasible g; if that point fails the numpy re-check (the solver's
@@ -742,12 +958,18 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
         if raise_on_fail:
             raise_on_failures(failures, "switched LMI")
         return SwitchedCertificate(False, None, "recheck_failed", {}, mdl, secs, len(blocks), size, nvar,
-                                   message=msg, lyapunov=lyapunov, n_solves=n_solves)
+                                   message=msg, lyapunov=lyapunov, n_solves=n_solves, rho_rate=rho_rate)
     gamma = math.sqrt(gb) * gamma_ref
     note = "" if first_fail is None else \
         f"; the tighter point at gamma = {first_fail[0]:.6g} failed the numpy re-check and is not used"
-    Pout = tuple(Di.T @ Pv[key] @ Di for key in keys)          # V = xi' P xi in the original (SI) coordinates
+    # V = xi' P xi in the original (SI) coordinates; with a rate bound P_a(rho) interpolates the knot matrices
+    if param:
+        Pk = tuple(tuple(Di.T @ Pv[("P", key, q)] @ Di for q in range(len(knots))) for key in keys)
+        Pout = tuple(x[0] for x in Pk)
+    else:
+        Pk, Pout = None, tuple(Di.T @ Pv[("P", key)] @ Di for key in keys)
     return SwitchedCertificate(True, gamma, "certified", margins, mdl, secs, len(blocks), size, nvar, P=Pout,
+                               P_knots=Pk, rho_knots=knots or None, rho_rate=rho_rate,
                                message=f"certified ({lyapunov}), gamma = {gamma:.6g} (stage-1 solver status {status})"
                                        + note,
                                lyapunov=lyapunov, P_keys=tuple(keys), n_solves=n_solves)
