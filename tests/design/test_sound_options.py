@@ -28,6 +28,7 @@ def sky(c):
     ({"backoff": [0.5, 1.5]}, "gain factors in \\(0, 1\\]"),
     ({"gain_limit": -1.0}, "sound.gain_limit = -1 N/\\(m/s\\^2\\) is outside"),
     ({"pole_limit": -0.5}, "sound.pole_limit .*rad/s"),
+    ({"rho_pieces": 0}, "sound.rho_pieces = 0 must be an integer >= 1"),
     ({"start": "no-such-file.json"}, "does not exist"),
     ({"colour": "red"}, "unknown key"),
 ])
@@ -124,3 +125,17 @@ def test_pole_limit_constraint_against_the_closed_form():
     with pytest.raises(ValueError, match="pole_limit"):
         DirectCost(p, delays=(4,), pole_limit=-1.0)
     assert problem_from_dict({"sound": {"pole_limit": 2.0}}).sound.pole_limit == 2.0
+
+
+def test_rate_max_and_rho_pieces_reach_the_certificate(monkeypatch):
+    """[faults] rate_max [1/s] becomes the certificate's per-tick rate bound, [sound] rho_pieces its pieces."""
+    import netsus.design.switched as sw
+
+    seen = {}
+    monkeypatch.setattr(sw, "certify_switched", lambda *a, **k: seen.update(k) or "cert")
+    p = problem_from_dict({"faults": {"rate_max": 0.1}, "sound": {"rho_pieces": 3}})
+    assert sound_mod._certify_switched(p, sky(1.0).at(1.0), 0) == "cert"
+    assert seen["rho_rate"] == pytest.approx(0.1 * p.network.controller_period) and seen["rho_pieces"] == 3
+    seen.clear()
+    sound_mod._certify_switched(paper_problem(), sky(1.0).at(1.0), 0)
+    assert seen["rho_rate"] is None and "rho_pieces" not in seen

@@ -256,6 +256,9 @@ class SoundOptions:
         the default); a very slow controller pole is what the switched certificate fails on
         (docs/design-sound-direct.md, "A slowly developing fault")
     maxiter : SLSQP iterations of the direct route, >= 1 (default 300)
+    rho_pieces : with ``[faults] rate_max`` only: the certificate's rho-dependent Lyapunov matrices are
+        continuous and affine on this many equal pieces of the effectiveness interval (default 1;
+        ``switched.certify_switched(rho_pieces=...)``)
     start : a controller file (DOFController JSON) used as the candidate instead of either
         search; a relative path is read from the problem file's folder
     backoff : gain factors alpha in (0, 1], tried in order (u -> alpha u) until the candidate
@@ -267,13 +270,14 @@ class SoundOptions:
     gain_limit: float = 200.0
     maxiter: int = 300
     pole_limit: float = 0.0
+    rho_pieces: int = 1
     start: str | None = None
     backoff: tuple[float, ...] = SOUND_BACKOFF
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
             raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
-        for name, lo in (("order", 1), ("maxiter", 1)):
+        for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1)):
             val = getattr(self, name)
             if isinstance(val, bool) or int(val) != val or val < lo:
                 raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")

@@ -116,8 +116,10 @@ def sound_assumptions(problem) -> list[str]:
 def _certify_switched(problem, m: ControllerMatrices, max_missed: int):
     from .switched import certify_switched
 
-    return certify_switched(problem, m, max_missed=max_missed, output="paper", lyapunov=LYAPUNOV,
-                            rho_rate=rho_rate_per_tick(problem))
+    rate = rho_rate_per_tick(problem)
+    opts = getattr(problem, "sound", None) or SoundOptions()
+    return certify_switched(problem, m, max_missed=max_missed, output="paper", lyapunov=LYAPUNOV, rho_rate=rate,
+                            **({} if rate is None else {"rho_pieces": opts.rho_pieces}))
 
 
 def switched_trigger_statement(max_missed: int) -> dict:
