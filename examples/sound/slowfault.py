@@ -5,9 +5,11 @@
         # the direct route's tuning (as design() with [sound] route = "direct"): SLSQP on the exact
         # sampled-data cost from the tick-rate LQG at d_m (or from START.json), |K| <= KMAX N/(m/s^2) at
         # 0 / 0.05 / 0.1 Hz, every controller pole left of -POLE rad/s (0: no pole limit)
-    python examples/sound/slowfault.py certify CTRL.json RATE [P_MAX]
+    python examples/sound/slowfault.py certify CTRL.json RATE [P_MAX [PIECES [LO HI]]]
         # certify_switched (age, M = 0, output "paper") with |d rho/dt| <= RATE 1/s (0: constant fault;
-        # "none": rho switching every tick, the default claim); prints the verdict, writes nothing
+        # "none": rho switching every tick, the default claim), rho_pieces = PIECES (default 1), on the
+        # effectiveness interval [LO, HI] (default the problem's [0.2, 1]; LO = HI: one fixed rho);
+        # prints the verdict, writes nothing
 
 Run from the repository root with OMP_NUM_THREADS=1. The certified design itself, end to end through the
 library: ``netsus design examples/sound/fast_problem_slowfault.toml --method sound --out CTRL.json --json``.
@@ -50,13 +52,19 @@ def tune(kmax: float, pole: float, out: str, maxiter: int = 300, start: str | No
                         "start": start, "source": "examples/sound/slowfault.py"}).save(out)
 
 
-def certify(path: str, rate: str, p_max: float = 1e6):
+def certify(path: str, rate: str, p_max: float = 1e6, pieces: int = 1, interval=None):
+    from netsus.design.problem import FaultSpec
+
     P = direct.problem()
+    if interval is not None:
+        lo, hi = interval
+        P = P.replace(faults=FaultSpec(effectiveness_min=lo, effectiveness_max=hi, vertices=(hi, lo) if hi > lo else (hi,)))
     per_tick = None if rate == "none" else float(rate) * P.network.controller_period
     t0 = time.time()
     c = certify_switched(P, DOFController.load(path).at(1.0), max_missed=0, rho_rate=per_tick, bisect_rtol=0.05,
-                         p_max=p_max)
-    print(f"{path}: rate {rate} 1/s ({per_tick} per tick), p_max {p_max:g}: certified {c.certified}, gamma {c.gamma}, "
+                         p_max=p_max, **({} if per_tick is None else {"rho_pieces": pieces}))
+    print(f"{path}: rho in [{P.faults.effectiveness_min:g}, {P.faults.effectiveness_max:g}], rate {rate} 1/s "
+          f"({per_tick} per tick), {pieces} piece(s), p_max {p_max:g}: certified {c.certified}, gamma {c.gamma}, "
           f"{c.status}: {c.message}; {time.time() - t0:.0f} s, {c.n_lmis} LMIs of size {c.lmi_size}, "
           f"{c.n_variables} variables, {c.n_solves} solves")
 
@@ -67,6 +75,7 @@ if __name__ == "__main__":
         tune(float(args[0]), float(args[1]), args[2], int(args[3]) if len(args) > 3 else 300,
              args[4] if len(args) > 4 else None)
     elif cmd == "certify":
-        certify(args[0], args[1], float(args[2]) if len(args) > 2 else 1e6)
+        certify(args[0], args[1], float(args[2]) if len(args) > 2 else 1e6, int(args[3]) if len(args) > 3 else 1,
+                (float(args[4]), float(args[5])) if len(args) > 5 else None)
     else:
         raise SystemExit(__doc__)
