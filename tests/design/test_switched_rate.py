@@ -162,15 +162,16 @@ def test_rate_claim_is_never_worse_than_the_switching_claim(fast):
         assert c.certified and c.gamma <= sw_.gamma * 1.03, (rate, c.gamma, sw_.gamma)
 
 
-def test_piecewise_lyapunov_matrix_is_continuous_and_certifies(fast):
-    """rho_pieces = 2, constant fault: certified at a gamma no larger than one piece (a refinement), P_a(rho)
-    continuous at the knot, and the dissipation inequality holds at constant rho in each piece."""
+def test_constant_fault_pieces_are_certified_independently(fast):
+    """rho_pieces = 2, constant fault: two independent sub-interval certificates, gamma the larger of the two and no
+    larger than one piece's (each sub-interval is a subset), and the dissipation inequality holds at constant rho
+    in each piece with that piece's Lyapunov matrices."""
     one = _cert(fast, 1500.0, 0.0)
     two = _cert(fast, 1500.0, 0.0, pieces=2)
     assert two.certified, two.message
+    assert len(two.pieces) == 2 and two.gamma == max(c.gamma for c in two.pieces)
+    assert np.allclose([(c.model.rho_min, c.model.rho_max) for c in two.pieces], [(0.2, 0.6), (0.6, 1.0)])
     assert two.gamma <= one.gamma * 1.03 and two.to_dict()["rho_pieces"] == 2
-    kn = two.rho_knots
-    assert len(kn) == 3 and np.allclose(two.lyapunov_matrix(0, kn[1] - 1e-13), two.lyapunov_matrix(0, kn[1] + 1e-13))
     with pytest.raises(ValueError, match="outside the certified interval"):
         two.lyapunov_matrix(0, 1.5)
     mdl = two.model

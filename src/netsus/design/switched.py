@@ -114,7 +114,9 @@ equal pieces of ``[rho_min, rho_max]`` (:func:`rho_knots`; one piece: affine, ``
 ``{rho in piece i, rho+ in piece j, |rho+ - rho| <= d}`` (:func:`rho_regions`, a convex polygon) every block is
 affine in ``(rho, rho+)`` jointly (``G``, one per edge and piece ``i``, is constant there), so by concavity of the
 smallest eigenvalue the LMI holds on the part if it holds at its vertices; the parts cover every pair a tick can
-see. ``P_a(rho) > 0`` everywhere if it holds at the knots. Summing along the walk then proves the same statement
+see. ``P_a(rho) > 0`` everywhere if it holds at the knots. For a constant fault (``d = 0``) with several pieces the
+pieces are certified independently instead (no continuity needed: rho never leaves its piece), and the
+certificate is the union, gamma the largest. Summing along the walk then proves the same statement
 as below for every rho sequence inside the rate bound (and nothing for faster changes: an abrupt jump of rho is
 outside the claim). With ``P_a(rho)`` constant and ``G = P_a'`` it is the arbitrary-switching LMI, so a rate
 bound never gives a larger gamma, nor does refining the pieces (2 -> 4, say) (up to solver accuracy).
@@ -139,6 +141,7 @@ from __future__ import annotations
 
 import math
 import time
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -371,10 +374,17 @@ class SwitchedCertificate:
     rho_rate: float | None = None
     P_knots: tuple | None = None
     rho_knots: tuple | None = None
+    pieces: tuple | None = None
 
     def lyapunov_matrix(self, index: int, rho: float | None = None) -> np.ndarray:
         """``P`` of the ``index``-th key (``P_keys``) at effectiveness ``rho`` (SI coordinates): the common matrix,
         or, with a rate bound, the piecewise-linear interpolation of the knot matrices at ``rho_knots``."""
+        if self.pieces is not None:                       # independent constant-fault pieces
+            for c in self.pieces:
+                if c.model.rho_min - 1e-12 <= rho <= c.model.rho_max + 1e-12:
+                    return c.lyapunov_matrix(index, rho)
+            raise ValueError(f"rho = {rho} is outside the certified interval [{self.rho_knots[0]:g}, "
+                             f"{self.rho_knots[-1]:g}]")
         if self.P_knots is None:
             return self.P[index]
         kn = self.rho_knots
@@ -798,6 +808,39 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
     nl = Lw.shape[0]
     if rho_rate is None and int(rho_pieces) != 1:
         raise ValueError(f"rho_pieces = {rho_pieces} needs a rate bound (rho_rate); without one P_a is common to all rho")
+    if rho_rate is not None and _check_rate(rho_rate) == 0.0 and int(rho_pieces) > 1 and mdl.rho_max > mdl.rho_min:
+        # a constant fault: the Lyapunov functions of different rho need not be related, so the pieces are
+        # certified independently (each a constant-fault certificate on its sub-interval; together they cover
+        # every constant rho in the interval, gamma = the largest)
+        kn = rho_knots(mdl.rho_min, mdl.rho_max, rho_pieces)
+        subs = []
+        for lo, hi in zip(kn[:-1], kn[1:]):
+            sub = certify_switched(problem, controller, max_missed=max_missed, substeps=substeps, output=output,
+                                   lyapunov=lyapunov, gamma_ref=gamma_ref, margin=margin, p_max=p_max,
+                                   backoff=backoff, solver=solver, raise_on_fail=False,
+                                   model=dataclasses.replace(mdl, rho_min=lo, rho_max=hi), tolerance=tolerance,
+                                   verbose=verbose, g_max=g_max, bisect_rtol=bisect_rtol, try_direct=try_direct,
+                                   rho_rate=0.0, rho_pieces=1)
+            subs.append(sub)
+            if not sub.certified:
+                break
+        ok = all(c.certified for c in subs) and len(subs) == len(kn) - 1
+        parts = "; ".join(f"[{c.model.rho_min:g}, {c.model.rho_max:g}]: " +
+                          (f"gamma {c.gamma:.6g}" if c.certified else c.message) for c in subs)
+        secs = sum(c.solve_seconds for c in subs)
+        common = dict(model=mdl, solve_seconds=secs, n_lmis=sum(c.n_lmis for c in subs), lmi_size=subs[0].lmi_size,
+                      n_variables=sum(c.n_variables for c in subs), lyapunov=lyapunov, rho_rate=0.0,
+                      n_solves=sum(c.n_solves or 0 for c in subs))
+        if not ok:
+            msg = f"constant fault, {len(kn) - 1} independent pieces: not certified ({parts})"
+            if raise_on_fail:
+                raise InfeasibleError(msg)
+            return SwitchedCertificate(False, None, subs[-1].status, {}, message=msg, **common)
+        margins = {f"[{c.model.rho_min:g}, {c.model.rho_max:g}] {k}": v for c in subs for k, v in c.margins.items()}
+        return SwitchedCertificate(True, max(c.gamma for c in subs), "certified", margins, P=subs[-1].P,
+                                   P_keys=subs[0].P_keys, rho_knots=kn, pieces=tuple(subs),
+                                   message=f"certified ({lyapunov}, constant fault, {len(kn) - 1} independent pieces: "
+                                           f"{parts})", **common)
     keys, blocks = _lmi_blocks(mdl, lyapunov, Di, Dg, sc, rho_rate, rho_pieces)
     param = rho_rate is not None
     knots = rho_knots(mdl.rho_min, mdl.rho_max, rho_pieces) if param else ()
