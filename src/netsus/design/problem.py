@@ -257,7 +257,8 @@ class SoundOptions:
         (docs/design-sound-direct.md, "A slowly developing fault")
     maxiter : SLSQP iterations of the direct route, >= 1 (default 300)
     rho_pieces : with ``[faults] rate_max`` only: the certificate's rho-dependent Lyapunov matrices are
-        continuous and affine on this many equal pieces of the effectiveness interval (default 1;
+        affine on this many equal pieces of the effectiveness interval, continuous for a rate > 0, and
+        certified piece by piece for a constant fault (rate 0) (default 1;
         ``switched.certify_switched(rho_pieces=...)``)
     start : a controller file (DOFController JSON) used as the candidate instead of either
         search; a relative path is read from the problem file's folder

@@ -378,7 +378,8 @@ class SwitchedCertificate:
 
     def lyapunov_matrix(self, index: int, rho: float | None = None) -> np.ndarray:
         """``P`` of the ``index``-th key (``P_keys``) at effectiveness ``rho`` (SI coordinates): the common matrix,
-        or, with a rate bound, the piecewise-linear interpolation of the knot matrices at ``rho_knots``."""
+        or, with a rate bound, the piecewise-linear interpolation of the knot matrices at ``rho_knots``, or, for a
+        constant fault certified in independent pieces, that of the piece holding ``rho``."""
         if self.pieces is not None:                       # independent constant-fault pieces
             for c in self.pieces:
                 if c.model.rho_min - 1e-12 <= rho <= c.model.rho_max + 1e-12:
@@ -388,14 +389,10 @@ class SwitchedCertificate:
         if self.P_knots is None:
             return self.P[index]
         kn = self.rho_knots
-        if len(kn) == 1:
-            return self.P_knots[index][0]
-        if not (kn[0] - 1e-12 <= rho <= kn[-1] + 1e-12):
+        if len(kn) > 1 and not (kn[0] - 1e-12 <= rho <= kn[-1] + 1e-12):
             raise ValueError(f"rho = {rho} is outside the certified interval [{kn[0]:g}, {kn[-1]:g}]")
-        i = min(int(np.searchsorted(kn, rho, side="right")) - 1, len(kn) - 2)
-        i = max(i, 0)
-        w = (rho - kn[i]) / (kn[i + 1] - kn[i])
-        return (1.0 - w) * self.P_knots[index][i] + w * self.P_knots[index][i + 1]
+        piece = min(max(int(np.searchsorted(kn, rho, side="right")) - 1, 0), max(len(kn) - 2, 0))
+        return sum(c * self.P_knots[index][q] for q, c in _knot_weights(kn, piece, rho))
 
     def rho_claim(self) -> str:
         """The class of effectiveness sequences the proof covers."""
@@ -784,7 +781,8 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
     (common ``P_a`` for all rho). A number ``d >= 0`` proves it for every sequence with
     ``|rho_{n+1} - rho_n| <= d`` per tick (``d = 0``: an unknown constant fault), with rho-dependent
     ``P_a(rho)``, affine on each of ``rho_pieces`` equal pieces of the interval and continuous (the knot matrices
-    are the variables), and one slack ``G`` per edge and piece (module docstring, "Rate-bounded rho").
+    are the variables), and one slack ``G`` per edge and piece (module docstring, "Rate-bounded rho"); for
+    ``d = 0`` and several pieces, each piece is certified on its own and the union is returned (``pieces``).
     Returns a :class:`SwitchedCertificate` (``certified=False`` with the reason if infeasible,
     unless ``raise_on_fail``).
     """
@@ -797,15 +795,6 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
     mdl = model or switched_model(problem, controller, max_missed=max_missed, substeps=substeps, output=output)
     if gamma_ref is None:
         gamma_ref = passive_continuous_gain(problem, output)
-    Dg = _balance(mdl, mdl.rho_max)
-    Di = np.linalg.inv(Dg)
-    # force in kN: the state uf_prev is balanced with the rest by Dg; the output is normalised by gamma_ref
-    n, S = mdl.n, mdl.S
-    Ts = mdl.T / S
-    sc = 1.0 / (gamma_ref * math.sqrt(Ts))      # per-sub-step energy / Ts: the (2,2) block is g I
-    Bw = Di @ mdl.Bw
-    Lw = sc * mdl.Lw
-    nl = Lw.shape[0]
     if rho_rate is None and int(rho_pieces) != 1:
         raise ValueError(f"rho_pieces = {rho_pieces} needs a rate bound (rho_rate); without one P_a is common to all rho")
     if rho_rate is not None and _check_rate(rho_rate) == 0.0 and int(rho_pieces) > 1 and mdl.rho_max > mdl.rho_min:
@@ -841,6 +830,15 @@ def certify_switched(problem, controller, *, max_missed: int = 0, substeps: int 
                                    P_keys=subs[0].P_keys, rho_knots=kn, pieces=tuple(subs),
                                    message=f"certified ({lyapunov}, constant fault, {len(kn) - 1} independent pieces: "
                                            f"{parts})", **common)
+    Dg = _balance(mdl, mdl.rho_max)
+    Di = np.linalg.inv(Dg)
+    # force in kN: the state uf_prev is balanced with the rest by Dg; the output is normalised by gamma_ref
+    n, S = mdl.n, mdl.S
+    Ts = mdl.T / S
+    sc = 1.0 / (gamma_ref * math.sqrt(Ts))      # per-sub-step energy / Ts: the (2,2) block is g I
+    Bw = Di @ mdl.Bw
+    Lw = sc * mdl.Lw
+    nl = Lw.shape[0]
     keys, blocks = _lmi_blocks(mdl, lyapunov, Di, Dg, sc, rho_rate, rho_pieces)
     param = rho_rate is not None
     knots = rho_knots(mdl.rho_min, mdl.rho_max, rho_pieces) if param else ()
