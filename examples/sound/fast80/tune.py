@@ -10,7 +10,7 @@
                tick rate, common.alt_radius; 0: no such constraint)
 
 Cost: DirectCost(problem, margin=0.999, gain_limit=...) on rho {1, 0.6, 0.2} x d {1..4} (as examples/sound/direct.py
-tune), SLSQP with restarts; the alt-radius constraints are appended to the gain constraints (AltCost).
+tune), SLSQP with restarts; the alt-radius and walk constraints are appended to the shape constraints (AltCost).
 """
 import json
 import sys
@@ -26,36 +26,33 @@ from netsus.design.sound_direct import DirectCost, c2d, d2c_modal, direct_tune, 
 
 
 class AltCost(DirectCost):
-    """DirectCost + ``alt_max - alt_radius >= 0`` (scaled by 100) for each constant delay and alternating rho pattern."""
+    """DirectCost + ``alt_max - alt_radius >= 0`` (scaled by 100) for each constant delay and alternating rho pattern,
+    and optionally walk-radius constraints, appended to the library's shape constraints (gain and pole limits)."""
 
     def __init__(self, problem, alt_max=0.0, **kw):
         super().__init__(problem, **kw)
-        self.real_limits = self.gain_limit
         self.alt_max = float(alt_max)
         self.n_alt = 2 * len(self.delays) if self.alt_max > 0 else 0
-        # placeholders so that sound_direct._slsqp's failure vector has the right length
-        self.gain_limit = self.real_limits + tuple((0.0, 1.0) for _ in range(self.n_alt))
+        self.fw = None
 
     def add_walks(self, fw, thr):
         """Also ``thr - radius per sample >= 0`` (x 100) on every walk of ``fw`` (a common.FastWalks)."""
         self.fw, self.walk_thr = fw, float(thr)
-        self.gain_limit = self.gain_limit + tuple((0.0, 1.0) for _ in fw.walks)
 
-    def gain_constraints(self, Ad, Bd, C):
-        n = Ad.shape[0]
-        out = []
-        for f, k in self.real_limits:
-            z = np.exp(2j * np.pi * f * self.T)
-            g = (C @ np.linalg.solve(z * np.eye(n) - Ad, Bd))[0, 0]
-            out.append(1.0 - abs(g) ** 2 / k ** 2)
+    @property
+    def n_shape(self) -> int:
+        return super().n_shape + self.n_alt + (len(self.fw.walks) if self.fw is not None else 0)
+
+    def shape_constraints(self, Ad, Bd, C):
+        out = [super().shape_constraints(Ad, Bd, C)]
         if self.n_alt:
             r = alt_radius(self, Ad, Bd, C)
-            out.extend(100.0 * (self.alt_max - v) for v in r.values())
-        if getattr(self, "fw", None) is not None:
+            out.append(np.array([100.0 * (self.alt_max - v) for v in r.values()]))
+        if self.fw is not None:
             if Ad.shape[0] != self.fw.nc:
                 raise ValueError("order changed")
-            out.extend(100.0 * (self.walk_thr - self.fw.radii(Ad, Bd, C)))
-        return np.array(out)
+            out.append(100.0 * (self.walk_thr - self.fw.radii(Ad, Bd, C)))
+        return np.concatenate(out)
 
 
 def start_of(spec, P, T):
@@ -83,7 +80,7 @@ def main(start, kmax, alt, maxiter, out, walk=None):
         print(f"walk constraints: {len(fw.walks)} walks (length <= {L}, rho patterns on 1 / 0.2), radius per sample "
               f"<= {thr}; start max {r0.max():.5f} at {fw.walks[int(np.argmax(r0))]}", flush=True)
     print("start:", fmt(ev.summary(*M0)), "alt", round(max(alt_radius(ev, *M0).values()), 5), "K(1)",
-          round(dc_gain(*M0), 1), "constraints", np.round(dc.gain_constraints(*M0), 4), flush=True)
+          round(dc_gain(*M0), 1), "constraints", np.round(dc.shape_constraints(*M0), 4), flush=True)
     t0 = time.time()
     ctrl, info = direct_tune(P, m0, cost=dc, maxiter=maxiter, method="slsqp", verbose=True)
     M = info["discrete"]
@@ -91,7 +88,7 @@ def main(start, kmax, alt, maxiter, out, walk=None):
     ar = max(alt_radius(ev, *M).values())
     wr = dc.fw.radii(*M).max() if getattr(dc, "fw", None) is not None else float("nan")
     print(f"tuned (order {ctrl.order}): {fmt(s)}; walk max {wr:.5f}; alt {ar:.5f}; K(1) {dc_gain(*M):.1f}; constraints "
-          f"{np.round(dc.gain_constraints(*M), 4)}; {time.time() - t0:.0f} s, {info['evaluations']} evaluations, "
+          f"{np.round(dc.shape_constraints(*M), 4)}; {time.time() - t0:.0f} s, {info['evaluations']} evaluations, "
           f"{info['message']}", flush=True)
     DOFController((ctrl,), (1.0,), name=f"fast80 direct (order {ctrl.order}, K_max {kmax:g}, alt radius <= {alt:g})",
                   info={"worst_wk_pct": s.get("worst_wk_pct"), "pct_of_bound": 100 * s.get("worst_wk_pct", 0) / BOUND_PCT,
