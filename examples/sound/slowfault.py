@@ -1,10 +1,11 @@
 """A slowly developing fault on the fast network (issue 4, session 5; docs/design-sound-direct.md,
 "A slowly developing fault (session 5)").
 
-    python examples/sound/slowfault.py tune KMAX POLE OUT.json [MAXITER [START.json]]
-        # the direct route's tuning (as design() with [sound] route = "direct"): SLSQP on the exact
-        # sampled-data cost from the tick-rate LQG at d_m (or from START.json), |K| <= KMAX N/(m/s^2) at
-        # 0 / 0.05 / 0.1 Hz, every controller pole left of -POLE rad/s (0: no pole limit)
+    python examples/sound/slowfault.py tune KMAX POLE OUT.json [MAXITER]
+        # the direct route's tuning, i.e. design()'s own candidate (sound.direct_candidate with [sound]
+        # gain_limit = KMAX, pole_limit = POLE): SLSQP on the exact sampled-data cost from the tick-rate LQG
+        # at d_m, |K| <= KMAX N/(m/s^2) at 0 / 0.05 / 0.1 Hz, every controller pole left of -POLE rad/s
+        # (0: no pole limit)
     python examples/sound/slowfault.py certify CTRL.json RATE [P_MAX [PIECES [LO HI]]]
         # certify_switched (age, M = 0, output "paper") with |d rho/dt| <= RATE 1/s (0: constant fault;
         # "none": rho switching every tick, the default claim), rho_pieces = PIECES (default 1), on the
@@ -25,31 +26,29 @@ import direct  # noqa: E402
 
 from netsus.bound import bound, load_problem as load_bound  # noqa: E402
 from netsus.control import DOFController  # noqa: E402
-from netsus.design.sound import DIRECT_GAIN_LIMIT_HZ, DIRECT_START_NOISE, DIRECT_START_WEIGHTS  # noqa: E402
-from netsus.design.sound_direct import DirectCost, direct_tune, lti_lqg, truncate_discrete  # noqa: E402
+from netsus.design.problem import SoundOptions  # noqa: E402
+from netsus.design.sound import DIRECT_GAIN_LIMIT_HZ, direct_candidate  # noqa: E402
+from netsus.design.sound_direct import DirectCost, c2d  # noqa: E402
 from netsus.design.switched import certify_switched  # noqa: E402
 
 
-def tune(kmax: float, pole: float, out: str, maxiter: int = 300, start: str | None = None, order: int = 7):
+def tune(kmax: float, pole: float, out: str, maxiter: int = 300):
     P = direct.problem()
-    gl = tuple((f, kmax) for f in DIRECT_GAIN_LIMIT_HZ) if kmax > 0 else ()
-    dc = DirectCost(P, margin=0.999, gain_limit=gl, pole_limit=pole)
-    if start is None:
-        full = lti_lqg(P, min(dc.delays), dict(DIRECT_START_WEIGHTS), DIRECT_START_NOISE)
-        M0 = truncate_discrete(*full, order)
-    else:
-        M0 = DOFController.load(start).at(1.0)
+    opts = SoundOptions(route="direct", gain_limit=kmax, pole_limit=pole, maxiter=maxiter)
     t0 = time.time()
-    ctrl, info = direct_tune(P, M0, cost=dc, maxiter=maxiter, method="slsqp")
+    ctrl, info = direct_candidate(P, opts)
+    gl = tuple((f, kmax) for f in DIRECT_GAIN_LIMIT_HZ) if kmax > 0 else ()
+    dc = DirectCost(P, margin=0.999, gain_limit=gl, pole_limit=pole)        # the cost direct_candidate tuned
+    M = c2d(ctrl, dc.T)
     B = bound(load_bound(direct.BOUND), objectives=("wk",)).improvement_pct["wk"]
-    s = DirectCost(P).summary(*info["discrete"])
+    s = DirectCost(P).summary(*M)
     slow = float(np.max(np.linalg.eigvals(ctrl.A).real))
     print(f"K_max {kmax:g}, pole limit {pole:g} rad/s: {direct.fmt(s)}  [{100 * s['worst_wk_pct'] / B:.1f} % of the "
           f"bound {B:.2f} %]; slowest controller pole {slow:.3f} rad/s; shape constraints "
-          f"{np.round(dc.shape_constraints(*info['discrete']), 4)}; {time.time() - t0:.0f} s, {info['message']}")
+          f"{np.round(dc.shape_constraints(*M), 4)}; {time.time() - t0:.0f} s, {info['evaluations']} evaluations")
     DOFController((ctrl,), (1.0,), name=f"sound-direct (order {ctrl.order}, K_max {kmax:g}, pole limit {pole:g} rad/s)",
                   info={"worst_wk_pct": s["worst_wk_pct"], "kmax": kmax, "pole_limit": pole, "maxiter": maxiter,
-                        "start": start, "source": "examples/sound/slowfault.py"}).save(out)
+                        "source": "examples/sound/slowfault.py"}).save(out)
 
 
 def certify(path: str, rate: str, p_max: float = 1e6, pieces: int = 1, interval=None):
@@ -72,8 +71,7 @@ def certify(path: str, rate: str, p_max: float = 1e6, pieces: int = 1, interval=
 if __name__ == "__main__":
     cmd, args = sys.argv[1], sys.argv[2:]
     if cmd == "tune":
-        tune(float(args[0]), float(args[1]), args[2], int(args[3]) if len(args) > 3 else 300,
-             args[4] if len(args) > 4 else None)
+        tune(float(args[0]), float(args[1]), args[2], int(args[3]) if len(args) > 3 else 300)
     elif cmd == "certify":
         certify(args[0], args[1], float(args[2]) if len(args) > 2 else 1e6, int(args[3]) if len(args) > 3 else 1,
                 (float(args[4]), float(args[5])) if len(args) > 5 else None)
