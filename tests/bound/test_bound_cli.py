@@ -37,6 +37,7 @@ def test_cli_json(tmp_path, capsys):
             100 * (1 - out["bound"][k] / out["passive"][k]))
     assert out["settings"]["delay_min_used"] == pytest.approx(0.03)
     assert out["bound"]["travel_rms"] <= out["passive"]["travel_rms"] * (1 + 1e-6)
+    assert out["random_delay"] is None     # a constant delay (tests/bound/test_bound_ages.py: an interval)
 
 
 def test_design_problem_aliases(tmp_path):

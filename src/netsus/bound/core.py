@@ -14,7 +14,10 @@ delay pattern in the interval (``bound``). The LQG controller for the
 constant delay ``tau_M`` can be run on the real network with a play-out
 buffer (the packets carry their sample index), so the value at ``tau_M`` is
 achievable (``achievable``). The truly optimal controller for the interval
-lies between the two.
+lies between the two. For delays that are random, independent per packet
+(uniform on the interval, the simulator's ``UniformDelay``), ``random_delay``
+gives the bound and the achievable value for that law itself
+(:mod:`netsus.bound.ages`).
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_savefig
+from .ages import age_estimator, age_pmf, uniform_delay_cdf
 from .dual import DualSolution, maximise_dual
 from .lqg import PeriodicController, build_controller, sample_kalman
 from .model import AugmentedModel, TickModel, augmented_model, discretise
@@ -65,6 +69,11 @@ class BoundResult:
         multipliers, dual and primal values, attained metrics, budget violations
     gap : per objective, relative duality gap on the RMS at the minimum delay [%]
     settings : the quantised network, road model, noise, notes
+    random_delay : for delays uniform on the interval and independent per packet (None for a
+        constant delay): ``bound`` and ``improvement_pct`` (dual bounds when every older sample
+        comes with the newest one that arrived, the delays known), ``achievable`` (what the LQG
+        controller with a time-stamped Kalman filter attains on an in-order channel, budgets
+        met), ``mean_age_s``, ``dual`` (per objective and pattern); see :mod:`netsus.bound.ages`
     controller : the Wk-optimal controller at the minimum delay
     controllers : ``{(objective, "min"|"max"): PeriodicController}``
     """
@@ -77,12 +86,14 @@ class BoundResult:
     gap: dict
     settings: dict
     controller: PeriodicController
+    random_delay: dict | None = None
     controllers: dict = field(repr=False, default_factory=dict)
     tick: TickModel | None = field(repr=False, default=None)
 
     def to_dict(self) -> dict:
         return {"passive": self.passive, "bound": self.bound,
                 "improvement_pct": self.improvement_pct, "achievable": self.achievable,
+                "random_delay": self.random_delay,
                 "dual": self.dual, "gap": self.gap, "settings": self.settings}
 
     def summary(self) -> str:
@@ -109,6 +120,12 @@ class BoundResult:
         for label, key in (("improvement RMS [%]", "rms"), ("improvement Wk [%]", "wk")):
             if ip.get(key) is not None:
                 lines.append(f"{label:26s}{'':10s}{ip[key]:10.2f}{ia[key]:12.2f}")
+        rd = self.random_delay
+        if rd is not None and rd["improvement_pct"].get("wk") is not None:
+            lines.append(f"random delay (uniform, independent per packet): Wk {rd['improvement_pct']['wk']:.2f} % "
+                         f"bound, {rd['achievable']['improvement_pct']['wk']:.2f} % achievable with time stamps "
+                         f"(mean age of the newest sample {1e3 * rd['mean_age_s']['bound']:.1f} / "
+                         f"{1e3 * rd['mean_age_s']['achievable']:.1f} ms)")
         lines.append("what the optimal controllers use (at the minimum delay):")
         lines.append(f"  {'':22s}{'RMS zs``':>10s}{'Wk':>9s}{'travel mm':>11s}{'tyre N':>9s}{'force N':>9s}"
                      .replace("``", "''"))
@@ -166,6 +183,40 @@ def _dual_record(key: str, sol: DualSolution, pm_obj: float, delay: float, d: in
             "attained": _metrics(sol.ms),
             "budget_violation_pct": {_REPORT_NAME[c]: 100 * x for c, x in sol.violation.items()},
             "evaluations": sol.evaluations, "converged": sol.converged}
+
+
+def _random_delay(problem: BoundProblem, model: AugmentedModel, tick: TickModel, N: int,
+                  objectives: tuple, passive: dict) -> dict:
+    """Bound and achievable value for delays uniform on ``[delay_min, delay_max]``, i.i.d. per packet."""
+    pm = model.passive_ms
+    cdf = uniform_delay_cdf(problem.controller_period, problem.delay_min, problem.delay_max)
+    out = {"delay_law": {"kind": "uniform", "independent_per_packet": True,
+                         "delay_min": problem.delay_min, "delay_max": problem.delay_max},
+           "mean_age_s": {}, "dual": {}}
+    for pattern, label in (("newest", "bound"), ("fifo", "achievable")):
+        est = age_estimator(tick, N, age_pmf(N, cdf, pattern), problem.sensor_noise_rms ** 2,
+                            problem.information, pattern)
+        out["mean_age_s"][label] = est.mean_age_ticks * problem.controller_period
+        value = None
+        for key in objectives:
+            sol = maximise_dual(tick, est, _OBJ[key], pm[_OBJ[key]], _budgets(problem, pm),
+                                lambda_force_min=LAMBDA_FORCE_MIN)
+            rec = _dual_record(key, sol, pm[_OBJ[key]], None, None)
+            rec["pattern"] = pattern
+            out["dual"].setdefault(key, {})[label] = rec
+            if value is None:
+                value = dict(rec["attained"])
+            # the bound is the dual value; the achievable figure is what the controller attains
+            value[key] = rec["dual_bound"] if label == "bound" else rec["primal_attained"]
+        imp = _improvement(passive, {**passive, **value})
+        for k in ("rms", "wk"):
+            if k not in objectives:
+                imp[k] = None
+        if label == "bound":
+            out["bound"], out["improvement_pct"] = value, imp
+        else:
+            out["achievable"] = {"bound": value, "improvement_pct": imp}
+    return out
 
 
 def bound(problem: BoundProblem, objectives=("wk", "rms")) -> BoundResult:
@@ -248,6 +299,10 @@ def bound(problem: BoundProblem, objectives=("wk", "rms")) -> BoundResult:
         "elapsed_s": time.perf_counter() - t0,
         "notes": notes,
     }
+    random_delay = None
+    if problem.delay_ticks(problem.delay_max) > problem.delay_ticks(problem.delay_min):
+        random_delay = _random_delay(problem, model, tick, N, objectives, passive)
+    settings["elapsed_s"] = time.perf_counter() - t0
     gap = {k: duals[k]["min"]["gap_pct"] for k in objectives}
     for k in ("rms", "wk"):
         gap.setdefault(k, None)
@@ -255,7 +310,7 @@ def bound(problem: BoundProblem, objectives=("wk", "rms")) -> BoundResult:
         passive=passive, bound=bnd, improvement_pct=improvement,
         achievable={"delay": problem.delay_max, "bound": ach,
                     "improvement_pct": _improvement(passive, {**passive, **ach})},
-        dual=duals, gap=gap, settings=settings,
+        dual=duals, gap=gap, settings=settings, random_delay=random_delay,
         controller=controllers[("wk", "min")], controllers=controllers, tick=tick)
 
 

@@ -69,6 +69,14 @@ class Estimator:
     E: np.ndarray
     S: np.ndarray
 
+    @property
+    def corrections(self) -> np.ndarray:
+        """Covariance of the correction the estimate receives at tick ``lN + d + j``: ``S`` at
+        ``j = 0`` (the arrival), zero otherwise (the form :func:`separation_mean_squares` takes)."""
+        C = np.zeros_like(self.E)
+        C[0] = self.S
+        return C
+
 
 def _matrix_powers(Phi: np.ndarray, m: int) -> list[np.ndarray]:
     out = [np.eye(Phi.shape[0])]
@@ -152,19 +160,27 @@ def lqr_gain(tick: TickModel, weights: np.ndarray) -> np.ndarray:
     return L
 
 
-def separation_mean_squares(tick: TickModel, est: Estimator, L: np.ndarray) -> np.ndarray:
+def separation_mean_squares(tick: TickModel, est, L: np.ndarray) -> np.ndarray:
     """Closed-loop continuous-time mean squares of :data:`OUTPUTS` (separation formula).
 
     With ``u_k = -L xhat_k`` and ``xhat_k`` the conditional mean,
     ``Cov xbar_k = X_j + E_j``, ``E[xbar u'] = -X_j L'``, ``E[u u'] = L X_j L'``
-    where ``X_{j+1} = (Phi - Gamma L) X_j (.)'`` inside a period and ``S`` is
-    added at the arrival tick: ``X_0 = A_cl^N X_0 A_cl'^N + S``. The mean
-    square of output ``i`` is ``(1/(N T)) sum_j tr(M_i Xi_j) + n_i / T``.
+    where ``X_{j+1} = (Phi - Gamma L) X_j (.)' + C_{j+1}`` over the ``N`` phases of a
+    sample period, ``C_j = est.corrections[j]`` the covariance of the new information
+    (for a constant delay ``S`` at the arrival tick, zero otherwise:
+    ``X_0 = A_cl^N X_0 A_cl'^N + S``; for a random delay the mean corrections of
+    :mod:`netsus.bound.ages`). ``est`` is an :class:`Estimator` or an
+    ``AgeEstimator`` (fields ``N``, ``E``, ``corrections``). The mean square of
+    output ``i`` is ``(1/(N T)) sum_j tr(M_i Xi_j) + n_i / T``.
     """
     N = est.N
+    C = est.corrections
     Acl = tick.Phi - tick.Gamma @ L
     AN = np.linalg.matrix_power(Acl, N)
-    X = sla.solve_discrete_lyapunov(AN, est.S)
+    Y = np.zeros_like(Acl)
+    for j in range(1, N + 1):          # what one period adds to X_0, the last term C_0
+        Y = Acl @ Y @ Acl.T + C[j % N]
+    X = sla.solve_discrete_lyapunov(AN, 0.5 * (Y + Y.T))
     n = Acl.shape[0]
     acc = np.zeros(len(OUTPUTS))
     for j in range(N):
@@ -175,7 +191,7 @@ def separation_mean_squares(tick: TickModel, est: Estimator, L: np.ndarray) -> n
         Xi[n:, :n] = XL.T
         Xi[n:, n:] = L @ X @ L.T
         acc += np.einsum("kij,ji->k", tick.M, Xi)
-        X = Acl @ X @ Acl.T
+        X = Acl @ X @ Acl.T + C[(j + 1) % N]
     return acc / (N * tick.T) + tick.noise_int / tick.T
 
 

@@ -15,7 +15,8 @@ def register(sub) -> None:
                     "suspension travel and dynamic tyre load budgets (multiples of passive) handled by "
                     "Lagrange duality. The bound is taken at the minimum delay (valid for any delay in "
                     "the interval); the value at the maximum delay is achievable with a play-out buffer. "
-                    "See docs/bound.md.")
+                    "For delays uniform on the interval and independent per packet, 'random_delay' gives "
+                    "the bound and the value a time-stamped Kalman filter achieves. See docs/bound.md.")
     p.add_argument("problem", help="problem TOML ([vehicle], [network], [road], [budget], optional [sweep])")
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     p.add_argument("--sweep", action="store_true",
