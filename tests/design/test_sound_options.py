@@ -29,6 +29,14 @@ def sky(c):
     ({"gain_limit": -1.0}, "sound.gain_limit = -1 N/\\(m/s\\^2\\) is outside"),
     ({"pole_limit": -0.5}, "sound.pole_limit .*rad/s"),
     ({"rho_pieces": 0}, "sound.rho_pieces = 0 must be an integer >= 1"),
+    ({"start_noise": []}, "sound.start_noise must not be empty"),
+    ({"start_noise": [0.05, -1.0]}, "sound.start_noise = .* values must lie in \\(0, inf\\]"),
+    ({"start_delays": [-0.01]}, "sound.start_delays .* s: values must lie in \\[0, inf\\)"),
+    ({"start_delays": "soon"}, "sound.start_delays = 'soon' must be a list of numbers"),
+    ({"tune_rhos": [1.0, 1.2]}, "sound.tune_rhos .* values must lie in \\(0, 1\\]"),
+    ({"tune_delay_step": 0}, "sound.tune_delay_step = 0 must be an integer >= 1"),
+    ({"certify_order": -1}, "sound.certify_order = -1 must be an integer >= 0"),
+    ({"gamma_rtol": 0.0}, "sound.gamma_rtol = 0 is not allowed: it must be > 0"),
     ({"start": "no-such-file.json"}, "does not exist"),
     ({"colour": "red"}, "unknown key"),
 ])
@@ -139,3 +147,37 @@ def test_rate_max_and_rho_pieces_reach_the_certificate(monkeypatch):
     seen.clear()
     sound_mod._certify_switched(paper_problem(), sky(1.0).at(1.0), 0)
     assert seen["rho_rate"] is None and "rho_pieces" not in seen
+
+
+def test_direct_start_screen_and_coarse_tuning_grid_on_the_paper_network():
+    """[sound] start_delays x start_noise: on the paper network the default start (4 ticks, noise 0.05) is an
+    unstable controller and a 20 ms design delay with noise 10 gives a loop-stable one (docs/design-sound-direct.md,
+    session-4 screen: worst Wk +0.79 % after truncation to 7); tune_delay_step keeps the largest delay."""
+    opts = SoundOptions(route="direct", start_delays=(0.01, 0.02), start_noise=(0.05, 10.0), tune_rhos=(1.0, 0.2),
+                        tune_delay_step=4)
+    p = paper_problem().replace(objective="comfort", sound=opts)
+    cost = sound_mod._tuning_cost(p, opts)
+    assert cost.delays == (4, 8, 12, 16, 20) and tuple(cost.rhos) == (1.0, 0.2)
+    start, info = sound_mod._direct_start(p, opts, cost)
+    screen = {(r["delay_ticks"], r["sensor_noise"]): r for r in info["start_screen"]}
+    assert set(screen) == {(4, 0.05), (4, 10.0), (8, 0.05), (8, 10.0)}
+    assert "itself unstable" in screen[(4, 0.05)]["why"]
+    assert info["start"]["delay_ticks"] == 8 and info["start"]["sensor_noise"] == 10.0
+    assert info["start"]["worst_wk_pct"] > 0.5 and start[0].shape == (7, 7)
+    stable = [r for r in info["start_screen"] if r.get("stable")]
+    assert info["start"]["worst_wk_pct"] == max(r["worst_wk_pct"] for r in stable)
+    bad = paper_problem().replace(objective="comfort", sound=SoundOptions(route="direct", start_noise=(0.05,)))
+    with pytest.raises(InfeasibleError, match="no start controller can be used.*itself unstable"):
+        sound_mod._direct_start(bad, bad.sound, sound_mod._tuning_cost(bad, bad.sound))
+
+
+def test_certify_order_truncates_and_gamma_rtol_reaches_the_certificate(monkeypatch):
+    from netsus.design import switched
+
+    p = load_problem("examples/sound/fast_problem.toml").replace(
+        objective="comfort", sound=SoundOptions(route="direct", order=6, maxiter=1, certify_order=4, gamma_rtol=3.0))
+    ctrl, info = sound_mod.direct_candidate(p, p.sound)
+    assert ctrl.order == 4 and info["truncated"]["to_order"] == 4 and info["truncated"]["from_order"] > 4
+    seen = {}
+    monkeypatch.setattr(switched, "certify_switched", lambda *a, **kw: seen.update(kw) or "cert")
+    assert sound_mod._certify_switched(p, ctrl, 0) == "cert" and seen["bisect_rtol"] == 3.0

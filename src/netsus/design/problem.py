@@ -260,6 +260,20 @@ class SoundOptions:
         affine on this many equal pieces of the effectiveness interval, continuous for a rate > 0, and
         certified piece by piece for a constant fault (rate 0) (default 1;
         ``switched.certify_switched(rho_pieces=...)``)
+    start_delays : direct route only: design delays [s] of the tick-rate LQG start (rounded up to
+        controller ticks; default: the smallest delay)
+    start_noise : direct route only: sensor-noise intensities [(m/s^2)^2 s] of the LQG start (default
+        0.05). With more than one (delay, noise) pair every start is evaluated on the tuning grid and
+        the loop-stable one with the best worst-case Wk is tuned (on the paper network only a large
+        noise, which stands for the 20 ms hold, gives a stable start: docs/design-sound-direct.md)
+    tune_rhos : direct route only: effectiveness values of the tuning grid (default 1, 0.6, 0.2)
+    tune_delay_step : direct route only: tune on every n-th delay tick (the largest always kept),
+        integer >= 1 (default 1); the checks and the certificate use every delay
+    certify_order : direct route only: continuous balanced truncation of the tuned controller to this
+        order before the checks and the certificate (the certificate's cost grows steeply with the
+        order); 0 (default) keeps the tuned order
+    gamma_rtol : relative tolerance of the certificate's gamma bisection, > 0 (default 0.02); a larger
+        one stops at the first feasible gamma bracket (fewer, slow solves; the gamma is a looser bound)
     start : a controller file (DOFController JSON) used as the candidate instead of either
         search; a relative path is read from the problem file's folder
     backoff : gain factors alpha in (0, 1], tried in order (u -> alpha u) until the candidate
@@ -272,13 +286,20 @@ class SoundOptions:
     maxiter: int = 300
     pole_limit: float = 0.0
     rho_pieces: int = 1
+    start_delays: tuple[float, ...] = ()
+    start_noise: tuple[float, ...] = (0.05,)
+    tune_rhos: tuple[float, ...] = ()
+    tune_delay_step: int = 1
+    certify_order: int = 0
+    gamma_rtol: float = 0.02
     start: str | None = None
     backoff: tuple[float, ...] = SOUND_BACKOFF
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
             raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
-        for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1)):
+        for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1), ("tune_delay_step", 1),
+                         ("certify_order", 0)):
             val = getattr(self, name)
             if isinstance(val, bool) or int(val) != val or val < lo:
                 raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")
@@ -286,6 +307,24 @@ class SoundOptions:
         object.__setattr__(self, "gain_limit", v.in_range("sound.gain_limit", self.gain_limit, 0.0, np.inf,
                                                           "N/(m/s^2)"))
         object.__setattr__(self, "pole_limit", v.nonnegative("sound.pole_limit", self.pole_limit, "rad/s"))
+        object.__setattr__(self, "gamma_rtol", v.positive("sound.gamma_rtol", self.gamma_rtol))
+        for name, unit, lo, hi, empty_ok in (("start_delays", "s", 0.0, np.inf, True),
+                                             ("start_noise", "(m/s^2)^2 s", 0.0, np.inf, False),
+                                             ("tune_rhos", "", 0.0, 1.0, True)):
+            vals = getattr(self, name)
+            if isinstance(vals, (int, float)) and not isinstance(vals, bool):
+                vals = (vals,)
+            try:
+                vals = tuple(float(x) for x in vals)
+            except (TypeError, ValueError):
+                raise ValueError(f"sound.{name} = {vals!r} must be a list of numbers") from None
+            if not vals and not empty_ok:
+                raise ValueError(f"sound.{name} must not be empty")
+            bad = [x for x in vals if not (np.isfinite(x) and lo <= x <= hi) or (name != "start_delays" and x <= 0)]
+            if bad:
+                rng = f"(0, {hi:g}]" if name != "start_delays" else f"[0, {hi:g})"
+                raise ValueError(f"sound.{name} = {list(vals)!r}{' ' + unit if unit else ''}: values must lie in {rng}")
+            object.__setattr__(self, name, vals)
         alphas = tuple(float(a) for a in self.backoff)
         if not alphas or any(not (0.0 < a <= 1.0) for a in alphas):
             raise ValueError(f"sound.backoff = {list(self.backoff)!r} must be a non-empty list of gain factors "

@@ -119,7 +119,7 @@ def _certify_switched(problem, m: ControllerMatrices, max_missed: int):
     rate = rho_rate_per_tick(problem)
     opts = getattr(problem, "sound", None) or SoundOptions()
     return certify_switched(problem, m, max_missed=max_missed, output="paper", lyapunov=LYAPUNOV, rho_rate=rate,
-                            **({} if rate is None else {"rho_pieces": opts.rho_pieces}))
+                            bisect_rtol=opts.gamma_rtol, **({} if rate is None else {"rho_pieces": opts.rho_pieces}))
 
 
 def switched_trigger_statement(max_missed: int) -> dict:
@@ -131,30 +131,91 @@ def switched_trigger_statement(max_missed: int) -> dict:
             "loss": f"certified for at most {max_missed} consecutive undelivered samples"}
 
 
+def _tuning_cost(problem, opts: SoundOptions):
+    """The direct route's tuning cost: ``DirectCost`` on ``opts.tune_rhos`` x every ``opts.tune_delay_step``-th
+    delay tick (the largest kept), RMS budgets at 0.999, the gain and pole limits."""
+    from .sound_direct import DirectCost
+
+    gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
+    kw = {"margin": 0.999, "gain_limit": gl, "pole_limit": opts.pole_limit}
+    if opts.tune_rhos:
+        kw["rhos"] = tuple(opts.tune_rhos)
+    cost = DirectCost(problem, **kw)
+    if opts.tune_delay_step > 1:
+        full = tuple(cost.delays)
+        sub = full[::opts.tune_delay_step]
+        if sub[-1] != full[-1]:
+            sub = sub + (full[-1],)
+        cost = DirectCost(problem, delays=sub, **kw)
+    return cost
+
+
+def _direct_start(problem, opts: SoundOptions, cost) -> tuple[tuple, dict]:
+    """The LQG start of the direct route: ``lti_lqg`` at each (``start_delays`` x ``start_noise``), truncated
+    to ``opts.order``; with one pair that start, with several the loop-stable one with the best worst-case Wk
+    on the tuning grid. Raises :class:`InfeasibleError` when none can be used."""
+    import itertools
+    import math
+
+    from .sound_direct import lti_lqg, truncate_discrete
+
+    T = cost.T
+    delays = ([int(math.ceil(t / T - 1e-9)) for t in opts.start_delays] if opts.start_delays
+              else [min(cost.delays)])
+    pairs = list(itertools.product(delays, opts.start_noise))
+    screen, best = [], None
+    for d0, V in pairs:
+        full = lti_lqg(problem, d0, dict(DIRECT_START_WEIGHTS), V)
+        radius = float(np.max(np.abs(np.linalg.eigvals(full[0]))))
+        row = {"delay_ticks": d0, "sensor_noise": V, "order": int(full[0].shape[0]), "radius": radius}
+        screen.append(row)
+        if full[0].shape[0] > opts.order and radius >= 1.0:
+            row["why"] = (f"the start controller is itself unstable (spectral radius {radius:.4f}, order "
+                          f"{full[0].shape[0]}), so balanced truncation cannot reduce it to order {opts.order}")
+            continue
+        start = truncate_discrete(*full, opts.order) if full[0].shape[0] > opts.order else full
+        if len(pairs) == 1:
+            return start, {"start": row, "start_screen": screen}
+        s = cost.summary(*start)
+        row["stable"] = bool(s["stable"])
+        if s["stable"]:
+            row["worst_wk_pct"] = float(s["worst_wk_pct"])
+            if best is None or row["worst_wk_pct"] > best[1]["worst_wk_pct"]:
+                best = (start, row)
+    if best is None:
+        raise InfeasibleError(
+            "sound design, direct route: no start controller can be used (tick-rate LQG at "
+            + ", ".join(f"d0 = {r['delay_ticks']} ticks, noise {r['sensor_noise']:g}: "
+                        f"{r.get('why', 'loop unstable on the tuning grid')}" for r in screen)
+            + "); give other [sound] start_delays / start_noise, use route = \"lqg\" or a start controller "
+              "([sound] start = FILE); no controller")
+    return best[0], {"start": best[1], "start_screen": screen}
+
+
 def direct_candidate(problem, opts: SoundOptions) -> tuple[ControllerMatrices, dict]:
     """The direct route's candidate: SLSQP on the exact sampled-data cost (``sound_direct.DirectCost``,
     RMS budgets as constraints, |K| <= ``opts.gain_limit`` at DIRECT_GAIN_LIMIT_HZ) from the
-    tick-rate LQG at the smallest delay truncated to ``opts.order`` (docs/design-sound-direct.md)."""
-    from .sound_direct import DirectCost, direct_tune, lti_lqg, truncate_discrete
+    tick-rate LQG start (:func:`_direct_start`; by default at the smallest delay) truncated to
+    ``opts.order``, then, with ``opts.certify_order``, a continuous balanced truncation
+    (docs/design-sound-direct.md)."""
+    from .sound_direct import direct_tune
+    from .sound_lqg import balanced_truncation
 
-    gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
-    cost = DirectCost(problem, margin=0.999, gain_limit=gl, pole_limit=opts.pole_limit)
-    d0 = min(cost.delays)
-    full = lti_lqg(problem, d0, dict(DIRECT_START_WEIGHTS), DIRECT_START_NOISE)
-    radius = float(np.max(np.abs(np.linalg.eigvals(full[0]))))
-    if full[0].shape[0] > opts.order and radius >= 1.0:
-        raise InfeasibleError(
-            f"sound design, direct route: the start controller (tick-rate LQG at the smallest delay, {d0} ticks; "
-            f"order {full[0].shape[0]}) is itself unstable (spectral radius {radius:.4f}), so balanced truncation "
-            f"cannot reduce it to order {opts.order}; use route = \"lqg\" or give a start controller "
-            f"([sound] start = FILE); no controller")
-    start = truncate_discrete(*full, opts.order) if full[0].shape[0] > opts.order else full
+    cost = _tuning_cost(problem, opts)
+    start, sinfo = _direct_start(problem, opts, cost)
     ctrl, info = direct_tune(problem, start, cost=cost, maxiter=opts.maxiter, method="slsqp")
     summary = cost.summary(*info["discrete"])
-    return ctrl, {"search": f"sound_direct (SLSQP on the exact sampled-data cost, order {opts.order}, "
-                            f"|K| <= {opts.gain_limit:g} N/(m/s^2) at {list(DIRECT_GAIN_LIMIT_HZ)} Hz"
-                            + (f", controller poles left of -{opts.pole_limit:g} rad/s" if opts.pole_limit else "") + ")",
-                  "evaluations": info.get("evaluations"), "worst_wk_pct_tuned": summary.get("worst_wk_pct")}
+    grid = (f", tuned on rho {list(cost.rhos)} x {len(cost.delays)} delay ticks"
+            if (opts.tune_rhos or opts.tune_delay_step > 1) else "")
+    out = {"search": f"sound_direct (SLSQP on the exact sampled-data cost, order {opts.order}, "
+                     f"|K| <= {opts.gain_limit:g} N/(m/s^2) at {list(DIRECT_GAIN_LIMIT_HZ)} Hz"
+                     + (f", controller poles left of -{opts.pole_limit:g} rad/s" if opts.pole_limit else "")
+                     + grid + ")",
+           "evaluations": info.get("evaluations"), "worst_wk_pct_tuned": summary.get("worst_wk_pct"), **sinfo}
+    if opts.certify_order and ctrl.order > opts.certify_order:
+        out["truncated"] = {"from_order": ctrl.order, "to_order": opts.certify_order}
+        ctrl = balanced_truncation(ctrl, opts.certify_order)
+    return ctrl, out
 
 
 def sound_design(problem, *, order: int = 6, controller: DOFController | None = None, backoff=None,
