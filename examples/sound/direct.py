@@ -3,6 +3,8 @@
     python examples/sound/direct.py diagnose                      # the diagnosis table (about 1 min)
     python examples/sound/direct.py tune ORDER OUT.json [MAXITER [KMAX]]  # LTI-LQG start (d = d_m), SLSQP;
                                       # KMAX: |K| <= KMAX N/(m/s^2) at 0, 0.05, 0.1 Hz
+    python examples/sound/direct.py retune CTRL.json TRAVEL OUT.json [MAXITER [KMAX]]  # SLSQP warm-started
+                                      # from CTRL.json with the RMS travel budget TRAVEL x passive (default 150, 1000)
     python examples/sound/direct.py check CTRL.json                # exact table: 9 rho x every delay tick
     python examples/sound/direct.py simrms CTRL.json               # simulated RMS travel / tyre load vs passive
     python examples/sound/direct.py simvar CTRL.json               # 60 s: constant vs random delay, trigger vs periodic
@@ -110,6 +112,24 @@ def tune(order, out, maxiter=300, kmax=None):
                   info={"worst_wk_pct": s["worst_wk_pct"], "source": "examples/sound/direct.py"}).save(out)
 
 
+def retune(path, travel, out, maxiter=150, kmax=1000.0):
+    """SLSQP warm-started from the controller file ``path`` with the RMS travel budget ``travel`` x passive
+    (a margin for what the integral trigger adds in simulation; the exact cost assumes periodic transmission)."""
+    P = problem()
+    P = dataclasses.replace(P, objective_spec=dataclasses.replace(P.objective_spec, travel_rms_budget=travel))
+    dc = DirectCost(P, margin=0.999, gain_limit=tuple((f, kmax) for f in (0.0, 0.05, 0.1)))
+    M0 = c2d(DOFController.load(path).at(1.0), dc.T)
+    t0 = time.time()
+    ctrl, info = direct_tune(P, M0, cost=dc, maxiter=maxiter, method="slsqp", verbose=False)
+    B = bound(load_bound(BOUND), objectives=("wk",)).improvement_pct["wk"]
+    s0, s = dc.summary(*M0), dc.summary(*info["discrete"])
+    print(f"start ({path}): {fmt(s0)}")
+    print(f"travel budget {travel:g}: {fmt(s)}  [{100 * s['worst_wk_pct'] / B:.1f} % of the bound {B:.2f} %]"
+          f"  {time.time() - t0:.0f} s")
+    DOFController((ctrl,), (1.0,), name=f"sound-direct (order {ctrl.order}, SLSQP, travel budget {travel:g})",
+                  info={"worst_wk_pct": s["worst_wk_pct"], "source": "examples/sound/direct.py retune"}).save(out)
+
+
 def check(path):
     P = problem()
     lo, hi = P.faults.effectiveness_min, P.faults.effectiveness_max
@@ -187,6 +207,9 @@ if __name__ == "__main__":
              float(sys.argv[5]) if len(sys.argv) > 5 else None)
     elif cmd == "check":
         check(sys.argv[2])
+    elif cmd == "retune":
+        retune(sys.argv[2], float(sys.argv[3]), sys.argv[4], int(sys.argv[5]) if len(sys.argv) > 5 else 150,
+               float(sys.argv[6]) if len(sys.argv) > 6 else 1000.0)
     elif cmd == "simrms":
         simrms(sys.argv[2])
     elif cmd == "simvar":
