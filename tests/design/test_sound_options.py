@@ -37,6 +37,7 @@ def sky(c):
     ({"tune_delay_step": 0}, "sound.tune_delay_step = 0 must be an integer >= 1"),
     ({"certify_order": -1}, "sound.certify_order = -1 must be an integer >= 0"),
     ({"gamma_rtol": 0.0}, "sound.gamma_rtol = 0 is not allowed: it must be > 0"),
+    ({"tune_objective": "median"}, "sound.tune_objective = 'median' is not known"),
     ({"start": "no-such-file.json"}, "does not exist"),
     ({"colour": "red"}, "unknown key"),
 ])
@@ -158,6 +159,10 @@ def test_direct_start_screen_and_coarse_tuning_grid_on_the_paper_network():
     p = paper_problem().replace(objective="comfort", sound=opts)
     cost = sound_mod._tuning_cost(p, opts)
     assert cost.delays == (4, 8, 12, 16, 20) and tuple(cost.rhos) == (1.0, 0.2)
+    # the mean objective is the plain mean of the Wk ratios over the delays (softmax otherwise: >= the max)
+    mean_cost = sound_mod._tuning_cost(p, SoundOptions(**{**opts.__dict__, "tune_objective": "mean"}))
+    v = [0.99, 1.0, 0.97, 0.98, 0.995]
+    assert mean_cost._aggregate(v) == pytest.approx(np.mean(v)) and cost._aggregate(v) >= max(v)
     start, info = sound_mod._direct_start(p, opts, cost)
     screen = {(r["delay_ticks"], r["sensor_noise"]): r for r in info["start_screen"]}
     assert set(screen) == {(4, 0.05), (4, 10.0), (8, 0.05), (8, 10.0)}

@@ -239,6 +239,7 @@ class AnalysisOptions:
 #: gain factors method "sound" tries, in order, when its candidate is not certified
 SOUND_BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
 SOUND_ROUTES = ("lqg", "direct")
+SOUND_TUNE_OBJECTIVES = ("worst", "mean")
 
 
 @dataclass(frozen=True)
@@ -269,6 +270,10 @@ class SoundOptions:
     tune_rhos : direct route only: effectiveness values of the tuning grid (default 1, 0.6, 0.2)
     tune_delay_step : direct route only: tune on every n-th delay tick (the largest always kept),
         integer >= 1 (default 1); the checks and the certificate use every delay
+    tune_objective : direct route only: "worst" (default: a smooth maximum of the Wk mean square over the
+        delay grid at full effectiveness) or "mean" (its mean over the delays: a proxy for random delays,
+        which the simulations use; the budgets and "never worse than passive" stay constraints at every
+        grid point, so the worst case is still checked)
     certify_order : direct route only: continuous balanced truncation of the tuned controller to this
         order before the checks and the certificate (the certificate's cost grows steeply with the
         order); 0 (default) keeps the tuned order
@@ -290,6 +295,7 @@ class SoundOptions:
     start_noise: tuple[float, ...] = (0.05,)
     tune_rhos: tuple[float, ...] = ()
     tune_delay_step: int = 1
+    tune_objective: str = "worst"
     certify_order: int = 0
     gamma_rtol: float = 0.02
     start: str | None = None
@@ -308,6 +314,9 @@ class SoundOptions:
                                                           "N/(m/s^2)"))
         object.__setattr__(self, "pole_limit", v.nonnegative("sound.pole_limit", self.pole_limit, "rad/s"))
         object.__setattr__(self, "gamma_rtol", v.positive("sound.gamma_rtol", self.gamma_rtol))
+        if self.tune_objective not in SOUND_TUNE_OBJECTIVES:
+            raise ValueError(f"sound.tune_objective = {self.tune_objective!r} is not known; allowed: "
+                             f"{list(SOUND_TUNE_OBJECTIVES)}")
         for name, unit, lo, hi, empty_ok in (("start_delays", "s", 0.0, np.inf, True),
                                              ("start_noise", "(m/s^2)^2 s", 0.0, np.inf, False),
                                              ("tune_rhos", "", 0.0, 1.0, True)):

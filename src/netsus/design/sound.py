@@ -133,11 +133,14 @@ def switched_trigger_statement(max_missed: int) -> dict:
 
 def _tuning_cost(problem, opts: SoundOptions):
     """The direct route's tuning cost: ``DirectCost`` on ``opts.tune_rhos`` x every ``opts.tune_delay_step``-th
-    delay tick (the largest kept), RMS budgets at 0.999, the gain and pole limits."""
+    delay tick (the largest kept), RMS budgets at 0.999, the gain and pole limits, the worst case (soft
+    maximum) or, with ``opts.tune_objective = "mean"``, the mean over the delays as objective."""
     from .sound_direct import DirectCost
 
     gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
     kw = {"margin": 0.999, "gain_limit": gl, "pole_limit": opts.pole_limit}
+    if opts.tune_objective == "mean":
+        kw["mode"] = "mean"
     if opts.tune_rhos:
         kw["rhos"] = tuple(opts.tune_rhos)
     cost = DirectCost(problem, **kw)
@@ -207,6 +210,8 @@ def direct_candidate(problem, opts: SoundOptions) -> tuple[ControllerMatrices, d
     summary = cost.summary(*info["discrete"])
     grid = (f", tuned on rho {list(cost.rhos)} x {len(cost.delays)} delay ticks"
             if (opts.tune_rhos or opts.tune_delay_step > 1) else "")
+    if opts.tune_objective == "mean":
+        grid += ", objective: mean Wk over the delays"
     out = {"search": f"sound_direct (SLSQP on the exact sampled-data cost, order {opts.order}, "
                      f"|K| <= {opts.gain_limit:g} N/(m/s^2) at {list(DIRECT_GAIN_LIMIT_HZ)} Hz"
                      + (f", controller poles left of -{opts.pole_limit:g} rad/s" if opts.pole_limit else "")
