@@ -27,7 +27,7 @@ import direct  # noqa: E402
 from netsus.bound import bound, load_problem as load_bound  # noqa: E402
 from netsus.control import DOFController  # noqa: E402
 from netsus.design.problem import SoundOptions  # noqa: E402
-from netsus.design.sound import DIRECT_GAIN_LIMIT_HZ, direct_candidate  # noqa: E402
+from netsus.design.sound import _tuning_cost, direct_candidate  # noqa: E402
 from netsus.design.sound_direct import DirectCost, c2d  # noqa: E402
 from netsus.design.switched import certify_switched  # noqa: E402
 
@@ -37,8 +37,7 @@ def tune(kmax: float, pole: float, out: str, maxiter: int = 300):
     opts = SoundOptions(route="direct", gain_limit=kmax, pole_limit=pole, maxiter=maxiter)
     t0 = time.time()
     ctrl, info = direct_candidate(P, opts)
-    gl = tuple((f, kmax) for f in DIRECT_GAIN_LIMIT_HZ) if kmax > 0 else ()
-    dc = DirectCost(P, margin=0.999, gain_limit=gl, pole_limit=pole)        # the cost direct_candidate tuned
+    dc = _tuning_cost(P, opts)                                              # the cost direct_candidate tuned
     M = c2d(ctrl, dc.T)
     B = bound(load_bound(direct.BOUND), objectives=("wk",)).improvement_pct["wk"]
     s = DirectCost(P).summary(*M)

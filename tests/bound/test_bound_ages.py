@@ -94,7 +94,7 @@ def test_constant_delay_as_an_age_law_equals_the_delayed_filter(setup, N, d):
                                    separation_mean_squares(tick, ref, L), rtol=1e-7)
 
 
-def _monte_carlo(tick, N, cdf, L, est, pattern, runs, samples, seed):
+def _monte_carlo(tick, N, cdf, L, pattern, runs, samples, seed):
     """Brute force: the tick model with noise, i.i.d. delays, the sample-rate Kalman filter and
     u = -L E[x | newest usable sample and all older ones]; mean squares of OUTPUTS per run."""
     rng = np.random.default_rng(seed)
@@ -103,8 +103,8 @@ def _monte_carlo(tick, N, cdf, L, est, pattern, runs, samples, seed):
     Cy, Dy = measurement_matrices(tick)
     ref = sample_kalman(tick, N, 0, 1e-6)
     K, R = ref.K, float(ref.R[0, 0])
-    arr, fifo = _arrivals(rng, runs, samples, N, cdf)
-    arr[:, 0] = fifo[:, 0] = 0
+    arr, _ = _arrivals(rng, runs, samples, N, cdf)
+    arr[:, 0] = 0                                # sample 0 at once, so that some sample is always held
     fifo = np.maximum.accumulate(arr, axis=1)
     ticks = samples * N
     lstar = _newest(arr if pattern == "newest" else fifo, ticks)
@@ -146,7 +146,7 @@ def test_monte_carlo_of_the_time_stamped_filter_agrees(setup, pattern):
     est = age_estimator(tick, N, age_pmf(N, cdf, pattern), 1e-6, pattern=pattern)
     L = lqr_gain(tick, w)
     ms = separation_mean_squares(tick, est, L)
-    mc = _monte_carlo(tick, N, cdf, L, est, pattern, runs=96, samples=1400, seed=7)
+    mc = _monte_carlo(tick, N, cdf, L, pattern, runs=96, samples=1400, seed=7)
     cost_mc = w @ mc
     se = cost_mc.std(ddof=1) / math.sqrt(mc.shape[1])
     assert abs(cost_mc.mean() - w @ ms) < 4 * se + 0.01 * (w @ ms)

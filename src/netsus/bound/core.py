@@ -296,7 +296,6 @@ def bound(problem: BoundProblem, objectives=("wk", "rms")) -> BoundResult:
         "sensor_noise_rms": problem.sensor_noise_rms, "information": problem.information,
         "lambda_force_min": LAMBDA_FORCE_MIN,
         "objectives": list(objectives),
-        "elapsed_s": time.perf_counter() - t0,
         "notes": notes,
     }
     random_delay = None

@@ -138,19 +138,12 @@ def _tuning_cost(problem, opts: SoundOptions):
     from .sound_direct import DirectCost
 
     gl = tuple((f, opts.gain_limit) for f in DIRECT_GAIN_LIMIT_HZ) if opts.gain_limit > 0 else ()
-    kw = {"margin": 0.999, "gain_limit": gl, "pole_limit": opts.pole_limit}
+    kw = {"margin": 0.999, "gain_limit": gl, "pole_limit": opts.pole_limit, "delay_step": opts.tune_delay_step}
     if opts.tune_objective == "mean":
         kw["mode"] = "mean"
     if opts.tune_rhos:
         kw["rhos"] = tuple(opts.tune_rhos)
-    cost = DirectCost(problem, **kw)
-    if opts.tune_delay_step > 1:
-        full = tuple(cost.delays)
-        sub = full[::opts.tune_delay_step]
-        if sub[-1] != full[-1]:
-            sub = sub + (full[-1],)
-        cost = DirectCost(problem, delays=sub, **kw)
-    return cost
+    return DirectCost(problem, **kw)
 
 
 def _direct_start(problem, opts: SoundOptions, cost) -> tuple[tuple, dict]:

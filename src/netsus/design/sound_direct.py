@@ -118,17 +118,23 @@ def augment(Ad, Bd, C, order: int, T: float, seed: int = 0, freqs_hz=(3.0, 12.0,
 
 
 class DirectCost:
-    """Exact mean squares of a tick-rate LTI controller ``(Ad, Bd, C)`` on a (rho, delay) grid."""
+    """Exact mean squares of a tick-rate LTI controller ``(Ad, Bd, C)`` on a (rho, delay) grid.
+
+    ``delays=None``: every ``delay_step``-th controller tick between the two ends of the delay interval, the
+    largest always included (default every tick)."""
 
     def __init__(self, problem, rhos=(1.0, 0.6, 0.2), delays=None, beta: float = 200.0, mu: float = 1e3,
                  margin: float = 1.0, mode: str = "softmax", continuous: bool = True, gain_limit=(),
-                 pole_limit: float = 0.0):
+                 pole_limit: float = 0.0, delay_step: int = 1):
         from .sound_tune import CostModel
 
+        if isinstance(delay_step, bool) or int(delay_step) != delay_step or delay_step < 1:
+            raise ValueError(f"delay_step = {delay_step!r} must be an integer >= 1 [controller ticks]")
         self.cm = CostModel(problem, rhos=rhos, delays=delays)
-        if delays is None:   # every tick between the two ends
+        if delays is None:   # every (delay_step-th) tick between the two ends
             lo, hi = min(self.cm.delays), max(self.cm.delays)
-            self.cm.delays = tuple(range(lo, hi + 1))
+            grid = tuple(range(lo, hi + 1, int(delay_step)))
+            self.cm.delays = grid if grid[-1] == hi else grid + (hi,)
         self.rhos, self.delays = self.cm.rhos, self.cm.delays
         self.T, self.N = self.cm.T, self.cm.N
         sp, pm = self.cm.spec, self.cm.passive
