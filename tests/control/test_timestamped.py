@@ -216,8 +216,32 @@ def test_silence_uses_exactly_the_unsent_samples():
 def test_silence_is_validated(paper_ctrl):
     with pytest.raises(ValueError, match="silence"):
         TimeStampedLQG.from_bound(PAPER, silence=1.5)
-    with pytest.raises(ValueError, match="time_varying"):
+    with pytest.raises(ValueError, match="K_silence"):
         dataclasses.replace(paper_ctrl, silence=0.3, deadline_ticks=20)
     tv = dataclasses.replace(paper_ctrl, gain="time_varying")
     with pytest.raises(ValueError, match="deadline_ticks"):
         dataclasses.replace(tv, silence=0.3, deadline_ticks=None)
+
+
+def test_stationary_silence_gain_is_the_kalman_gain_of_the_inflated_noise():
+    # K_silence = P_prior Cy' / (Cy P_prior Cy' + R + eps^2 E[y^2] / 3), E[y^2] the passive
+    # accelerometer mean square, here from scipy's continuous Lyapunov solver on the bare model
+    import scipy.linalg as sla
+
+    eps = 0.316
+    ctrl = TimeStampedLQG.from_bound(PAPER, gain="stationary", silence=eps)
+    m = ctrl_model(PAPER)
+    X = sla.solve_continuous_lyapunov(m.A, -m.q * (m.G @ m.G.T))
+    ms_acc = float(m.Cy[0] @ X @ m.Cy[0])
+    PC = ctrl.P_prior @ ctrl.Cy
+    expect = PC / (float(ctrl.Cy @ PC) + ctrl.R + eps ** 2 * ms_acc / 3.0)
+    np.testing.assert_allclose(ctrl.K_silence, expect, rtol=1e-9)
+    assert np.linalg.norm(ctrl.K_silence) < np.linalg.norm(ctrl.K)      # an unsent sample is trusted less
+    # and the receiver applies it to an unsent sample only: sample 1 is skipped, sample 2 arrives
+    node = ctrl.node()
+    from netsus.sim.reference import Packet
+    for k in range(2 * ctrl.N + 7):                         # packets 0 and 2 arrive at ticks 6 and 22
+        l = (k - 6) // ctrl.N
+        pk = [Packet(index=l, value=0.5 * l + 1.0, send_time=l * 0.02)] if (k - 6) % ctrl.N == 0 and l != 1 else []
+        node.command(k, pk)
+    assert node.updates == 3 and node.silent_updates == 1

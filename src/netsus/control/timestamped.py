@@ -41,8 +41,12 @@ filter's estimate of ``xbar`` at tick ``t_s`` and its error covariance:
 
 The applied force is ``rho u`` with rho unknown to the controller; its filter assumes
 ``rho_f u`` (``filter_effectiveness``, default 1).
-No H-infinity certificate covers this controller (``docs/bound.md``, section 9): it is a nonlinear
-(time-varying) receiver, validated by simulation and by the covariance formula only.
+With ``gain="stationary"`` an unsent sample (``silence``) is processed with the fixed gain
+``K_silence = P_prior Cy' / (Cy P_prior Cy' + R + eps^2 E[y^2] / 3)`` (the pseudo-measurement's
+variance at the passive accelerometer mean square ``E[y^2]``), so the receiver is a switched linear
+system (:mod:`netsus.control.receiver_certificate` writes it out exactly). No certificate covers it
+yet (``docs/bound.md``, section 9): it is validated by simulation, by the covariance formula and by
+the exact loops at constant delays only.
 """
 from __future__ import annotations
 
@@ -83,6 +87,7 @@ class TimeStampedLQG:
     gain: str = "time_varying"
     silence: float | None = None
     deadline_ticks: int | None = None
+    K_silence: np.ndarray | None = None
     name: str = "time-stamped LQG"
     info: dict = field(default_factory=dict)
 
@@ -94,9 +99,9 @@ class TimeStampedLQG:
             if isinstance(sil, bool) or not isinstance(sil, (int, float)) or not (0.0 < sil < 1.0):
                 raise ValueError(f"silence = {sil!r} (dimensionless, |y - y_ref| / |y_ref| of an unsent "
                                  f"sample) must be a number in (0, 1), or None")
-            if self.gain != "time_varying":
-                raise ValueError("silence needs gain = 'time_varying' (the pseudo-measurement's variance "
-                                 "changes with the reference value)")
+            if self.gain == "stationary" and self.K_silence is None:
+                raise ValueError("silence with gain = 'stationary' needs K_silence (the fixed gain of the "
+                                 "unsent samples; TimeStampedLQG.from_bound computes it)")
             d = self.deadline_ticks
             if isinstance(d, bool) or not isinstance(d, (int, np.integer)) or d < 0:
                 raise ValueError(f"deadline_ticks = {d!r} must be an integer >= 0 (controller ticks after a "
@@ -134,10 +139,16 @@ class TimeStampedLQG:
         ftick = tick if rho_f == 1.0 else discretise(with_effectiveness(tick.model, rho_f), tick.T)
         kal = sample_kalman(ftick, problem.ticks_per_sample, 0, problem.sensor_noise_rms ** 2)
         Cy, Dy = measurement_matrices(ftick)
+        K_sil = None
+        if silence is not None and gain == "stationary":
+            # the pseudo-measurement's variance at the passive accelerometer mean square (step 1b)
+            var = float(kal.R[0, 0]) + silence ** 2 * tick.model.passive_ms["acc"] / 3.0
+            PC = kal.P_prior @ Cy[0]
+            K_sil = PC / (float(Cy[0] @ PC) + var)
         return cls(T=tick.T, N=problem.ticks_per_sample, Phi=ftick.Phi, Gamma=ftick.Gamma[:, 0].copy(),
                    Qd=ftick.Qd, Cy=Cy[0].copy(), Dy=Dy[0].copy(), R=float(kal.R[0, 0]), L=sol.L[0].copy(),
                    P_prior=kal.P_prior, K=kal.K[:, 0].copy(), gain=gain, silence=silence,
-                   deadline_ticks=problem.delay_ticks(problem.delay_max),
+                   deadline_ticks=problem.delay_ticks(problem.delay_max), K_silence=K_sil,
                    info={"objective": objective, "pattern": "fifo", "filter_effectiveness": rho_f,
                          "silence": silence,
                          "lambda": sol.lam, "dual_converged": sol.converged, "attained_ms": sol.ms,
@@ -198,7 +209,7 @@ class TimeStampedNode:
             self.P = P - np.outer(K, K) * s
             self.P = 0.5 * (self.P + self.P.T)
         else:
-            K = c.K
+            K = c.K if variance is None else c.K_silence
         self.xs = self.xs + K * innovation
         self.t_s = t
         self.updates += 1
