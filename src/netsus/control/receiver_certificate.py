@@ -1,0 +1,521 @@
+"""A certificate for the time-stamped receiver with fixed gains (:mod:`netsus.control.timestamped`).
+
+With ``gain = "stationary"`` the receiver is linear: every packet, and with ``silence`` every unsent
+sample, updates its estimate with a fixed gain (``K``, or ``K_silence`` for an unsent sample). The
+closed loop at the controller ticks is then a switched linear system whose mode is what the network
+did at that tick. This module writes that system out exactly and proves a bound on it by a
+mode-dependent quadratic Lyapunov function (a guaranteed-cost LMI), for
+
+* **every delay pattern** of a FIFO channel with delays in ``[delay_min, delay_max]``: sample ``l``
+  (tick ``lN``) is delivered at a tick in ``[lN + d_m, lN + d_M]``, ``d = ceil(tau / T)``, in index
+  order; the samples in flight and their ages are the mode;
+* **every effectiveness path** ``rho(t)`` in ``[rho_min, rho_max]`` that is constant over each
+  controller tick (the simulator's fault model: :func:`netsus.sim.node_loop.run_node_loop` holds
+  rho per tick), taken independently at each tick;
+* with ``silence``: **every sequence of sent and unsent samples** of the relative trigger
+  (:class:`netsus.network.RelativeTrigger`, ``epsilon`` = the receiver's ``silence``): an unsent
+  sample reaches the filter as ``y_ref = y_l + e_l`` with ``e_l^2 <= eps^2 y_l^2``, handled by the
+  S-procedure (Yakubovich 1971; Boyd et al., *LMIs in System and Control Theory*, 1994, sec. 2.6.3).
+  Without ``silence`` every sample is sent (periodic transmission).
+
+Closed-loop state at tick ``n`` (before the sensor samples and the packets of that tick are
+processed), for a mode with ``m`` samples in flight, newest first::
+
+    xi_n = [xbar_n (plant, road filter and Wk filter); xhat_n (the receiver's prediction); r_1 .. r_m]
+
+(the last force is not a state of its own: ``xhat_n = Phi_f xhat_(n-1)^+ + Gamma_f u_(n-1)`` and
+``u_(n-1) = -L xhat_(n-1)^+`` give ``u_(n-1) = -L Phi_f^-1 xhat_n / (1 - L Phi_f^-1 Gamma_f)``)
+
+``r_i`` is the innovation sample ``i`` will bring, ``y_i - Cy xhat(l_i N) - Dy u_(l_i N - 1)`` with
+``xhat(l_i N)`` the receiver's present estimate of the state at the sample instant; processing an
+older sample ``j`` changes it by ``-Cy Phi^((l_i - l_j) N) K_j r_j`` and the prediction by
+``Phi^(n - l_j N) K_j r_j`` (the update of :class:`netsus.control.timestamped.TimeStampedNode`,
+written on innovations; ``tests/control/test_receiver_certificate.py`` checks the two agree tick by
+tick). One tick maps ``xi_n`` to ``xi_(n+1) = A xi_n + [v_n; 0]`` (``v_n ~ N(0, Qd)``) and costs
+``E int z^2 dt = |F zeta|^2 + n_z`` over the tick (:func:`netsus.bound.model.discretise`:
+``M = F' F`` on ``[xbar_n; rho u_n]``).
+
+Certificate: matrices ``P_s > 0`` per mode (or per tick phase), ``tau >= 0`` per unsent-sample
+transition and, for every transition ``s -> s'`` and every vertex of ``(rho at the sample, rho over
+the tick)``::
+
+    Pi - tau eps^2 y'y - F'F - A' P_s' A  >=  0,     Pi = diag(P_s - delta I, tau [e], gamma [sensor noise])
+
+i.e. ``V_s'(xi') - V_s(xi) <= -|F zeta|^2 - delta |xi|^2`` for every admissible ``e``. The matrix is
+concave in ``(A, F, y)`` (``P_s' >= 0``), and ``A``, ``F``, ``y`` are affine in the two rho's, so the
+box's vertices prove it on the whole box. Summed over time (the noise enters as ``tr(P_s' Qd)``)::
+
+    mean square of z  <=  ( sum_q t_q / N + gamma R / N ) / T + n_z / T,   t_q >= tr(P_s[x] Qd) for every mode of phase q
+
+for every admissible pattern, rho path and trigger sequence (a guaranteed cost, Petersen & McFarlane,
+IEEE TAC 39(9), 1994, in the switched form of Daafouz, Riedinger & Iung, IEEE TAC 47(11), 2002),
+and ``delta > 0`` makes every such loop exponentially stable. The bound minimises this figure; it is
+re-checked in numpy (eigenvalues of every block, the solver's round-off absorbed by half the margin)
+and an error is raised if the check fails.
+
+**Known limit** (``docs/bound.md``, section 9): at a constant delay (one cycle of modes) the bound is
+the exact mean square and Clarabel solves it; with a delay interval Clarabel stalls on these LMIs
+(``NumericalError`` or a point that fails the re-check by about 1e-5), and on the paper's network
+(4..20 ticks) its objective grows without settling, so no bound is proven there. The error says so.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
+           "simulate_switched", "noise_factor", "tick_map"]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """Tick phase ``phase`` (``n mod N``) and the samples in flight before the tick, newest first
+    (True: an unsent sample, which the receiver will process as ``y_ref``)."""
+
+    phase: int
+    flags: tuple = ()
+
+    @property
+    def m(self) -> int:
+        return len(self.flags)
+
+
+@dataclass(frozen=True)
+class Transition:
+    """One tick from ``src`` to ``dst``: ``new`` the new sample's flag at phase 0 (None otherwise),
+    ``k`` the number of samples processed (the oldest ``k``)."""
+
+    src: Mode
+    dst: Mode
+    new: bool | None
+    k: int
+
+
+def automaton(N: int, d_min: int, d_max: int, silence: bool) -> tuple[list[Mode], list[Transition]]:
+    """The modes reachable from an empty channel and the transitions between them.
+
+    At phase ``p`` the in-flight sample in slot ``i`` (newest first, after the phase-0 sample is
+    taken) is ``p + iN`` ticks old; it can be processed when at least ``d_min`` old and must be by
+    ``d_max``; FIFO: the processed ones are the oldest.
+    """
+    if not (isinstance(N, int) and N >= 1):
+        raise ValueError(f"N = {N!r} (ticks per sample) must be an integer >= 1")
+    if not (0 <= d_min <= d_max):
+        raise ValueError(f"delay ticks [{d_min}, {d_max}] must satisfy 0 <= d_min <= d_max")
+    start = Mode(0, ())
+    modes, trans, todo = {start: None}, [], [start]
+    while todo:
+        s = todo.pop()
+        news = ((False, True) if silence else (False,)) if s.phase == 0 else (None,)
+        for new in news:
+            slots = s.flags if new is None else (new,) + s.flags
+            m = len(slots)
+            for k in range(m + 1):
+                if k and s.phase + (m - k) * N < d_min:
+                    continue                              # the newest one processed is too young
+                if m - k and s.phase + (m - k - 1) * N >= d_max:
+                    continue                              # the oldest left is at its deadline
+                dst = Mode((s.phase + 1) % N, slots[:m - k])
+                trans.append(Transition(s, dst, new, k))
+                if dst not in modes:
+                    modes[dst] = None
+                    todo.append(dst)
+    order = sorted(modes, key=lambda md: (md.phase, md.m, md.flags))
+    return order, trans
+
+
+@dataclass(frozen=True)
+class _Loop:
+    """The matrices of the receiver and the plant (plain arrays; see :func:`closed_loop`)."""
+
+    n: int
+    N: int
+    T: float               # controller period [s]
+    Phi: np.ndarray        # plant tick model
+    Gamma1: np.ndarray     # at rho = 1 (n,)
+    Cy1: np.ndarray
+    Dy1: float
+    Qd: np.ndarray
+    F1: np.ndarray         # cost factor on [xbar; rho u] (r, n + 1)
+    noise_int: float
+    R: float               # sensor noise variance [(m/s^2)^2]
+    Phi_f: np.ndarray      # receiver's model
+    Gamma_f: np.ndarray
+    Cy_f: np.ndarray
+    Dy_f: float
+    K: np.ndarray
+    K_sil: np.ndarray | None
+    L: np.ndarray
+    cu: np.ndarray         # u_(n-1) = cu xhat_n
+    powers: list = field(default_factory=list)
+
+    def dim(self, mode: Mode) -> int:
+        return 2 * self.n + mode.m
+
+
+def closed_loop(ctrl, problem, output: str = "wk") -> _Loop:
+    """The loop of ``ctrl`` (a stationary-gain :class:`netsus.control.timestamped.TimeStampedLQG`) on
+    ``problem``'s tick model, with the cost of :data:`netsus.bound.model.OUTPUTS` ``output``."""
+    from ..bound.core import _setup
+    from ..bound.lqg import measurement_matrices
+    from ..bound.model import OUTPUTS
+
+    if ctrl.gain != "stationary":
+        raise ValueError(f"gain = {ctrl.gain!r}: only the fixed-gain receiver (gain = 'stationary') is a "
+                         f"switched linear system; the time-varying Kalman gain is not certified")
+    if output not in OUTPUTS:
+        raise ValueError(f"output = {output!r} is not allowed; use one of {OUTPUTS}")
+    model, tick = _setup(problem)
+    if abs(tick.T - ctrl.T) > 1e-12 or problem.ticks_per_sample != ctrl.N:
+        raise ValueError(f"the controller (T = {ctrl.T:g} s, N = {ctrl.N}) does not match the problem "
+                         f"(T = {tick.T:g} s, N = {problem.ticks_per_sample})")
+    Cy, Dy = measurement_matrices(tick)
+    i = OUTPUTS.index(output)
+    w, V = np.linalg.eigh(0.5 * (tick.M[i] + tick.M[i].T))
+    keep = w > 1e-12 * max(w.max(), 1e-300)
+    F1 = (V[:, keep] * np.sqrt(w[keep])).T
+    nmax = max(ctrl.N * 4, problem.delay_ticks(problem.delay_max) + ctrl.N) + 1
+    pw = [np.eye(ctrl.n)]
+    for _ in range(nmax):
+        pw.append(ctrl.Phi @ pw[-1])
+    Pinv_L = np.linalg.solve(ctrl.Phi.T, ctrl.L)        # (L Phi_f^-1)'
+    cu = -Pinv_L / (1.0 - float(Pinv_L @ ctrl.Gamma))   # u_(n-1) from xhat_n = Phi_f xhat^+_(n-1) + Gamma_f u_(n-1)
+    return _Loop(n=ctrl.n, N=ctrl.N, T=tick.T, Phi=tick.Phi, Gamma1=tick.Gamma[:, 0].copy(), Cy1=Cy[0].copy(),
+                 Dy1=float(Dy[0, 0]), Qd=tick.Qd, F1=F1, noise_int=float(tick.noise_int[i]),
+                 R=float(problem.sensor_noise_rms) ** 2, Phi_f=ctrl.Phi, Gamma_f=ctrl.Gamma, Cy_f=ctrl.Cy,
+                 Dy_f=float(ctrl.Dy[0]), K=ctrl.K, K_sil=ctrl.K_silence, L=ctrl.L, cu=cu, powers=pw)
+
+
+def tick_map(lp: _Loop, tr: Transition, rho_s: float, rho_t: float):
+    """The linear maps of one tick: ``(A, F, y, cols)``.
+
+    Columns ``zeta = [xi; e (unsent new sample); n_s (sensor noise, R > 0)]``; ``A zeta`` is the next
+    state (without the plant noise), ``F zeta`` the cost factor, ``y zeta`` the sampled accelerometer
+    (phase 0; zero row otherwise); ``cols`` names the extra columns.
+    """
+    n, N = lp.n, lp.N
+    s = tr.src
+    p = s.phase
+    ds = lp.dim(s)
+    extra = []
+    if tr.new is not None:
+        if tr.new:
+            extra.append("e")
+        if lp.R > 0:
+            extra.append("noise")
+    I = np.eye(ds + len(extra))
+    xbar, xhat = I[:n], I[n:2 * n]
+    up = lp.cu[None, :] @ xhat
+    r = [I[2 * n + i:2 * n + 1 + i] for i in range(s.m)]
+    flags = list(s.flags)
+    y = np.zeros((1, I.shape[1]))
+    if tr.new is not None:
+        y = lp.Cy1[None, :] @ xbar + rho_s * lp.Dy1 * up
+        if "noise" in extra:
+            y = y + I[ds + extra.index("noise"):ds + extra.index("noise") + 1]
+        val = y + (I[ds + extra.index("e"):ds + extra.index("e") + 1] if tr.new else 0.0)
+        r = [val - lp.Cy_f[None, :] @ xhat - lp.Dy_f * up] + r
+        flags = [tr.new] + flags
+    m = len(r)
+    for j in range(m - 1, m - 1 - tr.k, -1):          # the oldest first
+        K = lp.K_sil if flags[j] else lp.K
+        nu = r[j]
+        xhat = xhat + (lp.powers[p + j * N] @ K)[:, None] @ nu
+        for i in range(j):
+            r[i] = r[i] - float(lp.Cy_f @ lp.powers[(j - i) * N] @ K) * nu
+    r = r[:m - tr.k]
+    u = -lp.L[None, :] @ xhat
+    F = lp.F1 @ np.vstack([xbar, rho_t * u])
+    A = np.vstack([lp.Phi @ xbar + rho_t * lp.Gamma1[:, None] @ u, lp.Phi_f @ xhat + lp.Gamma_f[:, None] @ u] + r)
+    return A, F, y, extra, u
+
+
+def _by_source(trans) -> dict:
+    """The transitions out of each mode."""
+    out: dict = {}
+    for t in trans:
+        out.setdefault(t.src, []).append(t)
+    return out
+
+
+def noise_factor(Q: np.ndarray) -> np.ndarray:
+    """``G`` with ``G G' = Q`` for a covariance that may be singular (eigen-decomposition)."""
+    w, V = np.linalg.eigh(0.5 * (Q + Q.T))
+    return V * np.sqrt(np.clip(w, 0.0, None))
+
+
+def simulate_switched(lp: _Loop, modes_trans, ticks: int, rho, choose, seed: int = 0, eps: float = 0.0,
+                      warmup: int = 2000):
+    """Run the switched system with the plant noise (a brute-force check of the certificate).
+
+    ``choose(rng, options)`` picks a transition among the allowed ones, ``rho(n)`` the effectiveness
+    of tick ``n``, unsent samples get ``e`` uniform on ``+- eps |y|``. Returns ``(u, path, ms)``:
+    the force per tick [N], the transitions taken and the mean square of the loop's cost output
+    over the ticks after ``warmup`` (``sum |F zeta|^2 / (ticks T) + n_z / T``).
+    """
+    by_src = _by_source(modes_trans[1])
+    rng = np.random.default_rng(seed)
+    Gv = noise_factor(lp.Qd)
+    mode = Mode(0, ())
+    xi = np.zeros(lp.dim(mode))
+    us, path, cost = [], [], 0.0
+    for k in range(ticks):
+        tr = choose(rng, by_src[mode])
+        rh = float(rho(k))
+        A, F, y, extra, urow = tick_map(lp, tr, rh, rh)
+        z = list(xi)
+        if "e" in extra:
+            yv = float(y[0, :xi.size] @ xi)
+            z.append(eps * abs(yv) * rng.uniform(-1.0, 1.0))
+        if "noise" in extra:
+            z.append(math.sqrt(lp.R) * rng.standard_normal())
+        z = np.array(z)
+        us.append(float((urow @ z)[0]))
+        if k >= warmup:
+            cost += float(np.sum((F @ z) ** 2))
+        xi = A @ z
+        xi[:lp.n] += Gv @ rng.standard_normal(lp.n)
+        path.append(tr)
+        mode = tr.dst
+    T = lp.T
+    return np.array(us), path, cost / (max(ticks - warmup, 1) * T) + lp.noise_int / T
+
+
+@dataclass
+class ReceiverCertificate:
+    """What :func:`certify_receiver` proved.
+
+    ``proven``: the LMIs hold in the numpy re-check; ``output``, ``ms_bound`` the guaranteed mean
+    square of that output (SI units squared), ``rms_bound``, ``passive_rms`` and ``ratio`` (RMS
+    bound over passive); ``never_worse_than_passive`` = ``ratio <= 1``; ``claim`` the scope in words.
+    """
+
+    proven: bool
+    output: str
+    ms_bound: float
+    rms_bound: float
+    passive_rms: float
+    ratio: float
+    claim: str
+    modes: int
+    transitions: int
+    lmis: int
+    min_margin: float
+    solve_s: float
+    status: str
+    info: dict = field(default_factory=dict)
+
+    @property
+    def never_worse_than_passive(self) -> bool:
+        return self.proven and self.ratio <= 1.0
+
+    def to_dict(self) -> dict:
+        d = {k: getattr(self, k) for k in ("proven", "output", "ms_bound", "rms_bound", "passive_rms", "ratio",
+                                           "claim", "modes", "transitions", "lmis", "min_margin", "solve_s",
+                                           "status")}
+        d["never_worse_than_passive"] = self.never_worse_than_passive
+        d["improvement_guaranteed_pct"] = 100.0 * (1.0 - self.ratio)
+        d.update(self.info)
+        return d
+
+
+def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
+    """Coordinate scales (RMS of each state in a random-pattern run) for the solver's conditioning."""
+    n = lp.n
+    by_src = _by_source(mt[1])
+    rng = np.random.default_rng(1)
+    Gv = noise_factor(lp.Qd)
+    mode, xi = Mode(0, ()), np.zeros(lp.dim(Mode(0, ())))
+    np_err = np.seterr(over="ignore", invalid="ignore")
+    acc, cnt = np.zeros(2 * n + 1), np.zeros(2 * n + 1)
+    for k in range(4000 * lp.N):
+        opts = by_src[mode]
+        tr = opts[rng.integers(len(opts))]
+        A, _, y, extra, _u = tick_map(lp, tr, 1.0, 1.0)
+        z = list(xi) + [0.0] * len(extra)
+        xi = A @ np.array(z)
+        xi[:n] += Gv @ rng.standard_normal(n)
+        mode = tr.dst
+        if k > 200:
+            acc[:2 * n] += xi[:2 * n] ** 2
+            cnt[:2 * n] += 1
+            acc[-1] += float(np.sum(xi[2 * n:] ** 2))
+            cnt[-1] += mode.m
+    np.seterr(**np_err)
+    sc = np.sqrt(acc / np.maximum(cnt, 1))
+    if not np.all(np.isfinite(sc)):
+        from ..design.errors import InfeasibleError
+        raise InfeasibleError("receiver certificate: the loop diverges on a random delay pattern at rho = 1; "
+                              "it is not stable, so nothing can be certified")
+    for blk in (slice(0, n), slice(n, 2 * n)):         # no coordinate below 1 % of its block's largest:
+        sc[blk] = np.maximum(sc[blk], 1e-2 * sc[blk].max())  # a tiny one would blow up the scaled A
+    return np.where(sc > 0, sc, 1.0)
+
+
+#: how the Lyapunov matrices depend on the mode
+LYAPUNOV = ("phase", "mode")
+#: Clarabel's settings for the certificate: the bound stops at 1e-7 relative (the re-check, not the
+#: solver's tolerance, is what proves the LMIs)
+CLARABEL_SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "tol_ktratio": 1e-6,
+                     "reduced_tol_gap_abs": 1e-3, "reduced_tol_gap_rel": 1e-3, "reduced_tol_feas": 1e-6,
+                     "reduced_tol_ktratio": 1e-3}
+
+
+def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
+                     lyapunov: str = "phase", solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
+    """Prove the guaranteed mean square of ``output`` for ``ctrl`` on ``problem`` (module docstring).
+
+    ``ctrl``: a :class:`netsus.control.timestamped.TimeStampedLQG` with ``gain = "stationary"``
+    (its ``silence``, if any, is the relative trigger's epsilon the certificate covers); ``problem``
+    the :class:`netsus.bound.BoundProblem` it runs on (tick model, delay interval, sensor noise);
+    ``rho_range`` [dimensionless] the effectiveness interval; ``margin`` the decrease
+    ``V' <= V - cost - margin |xi|^2`` the LMIs ask for (scaled coordinates, V in units of the
+    passive cost per tick; the re-check proves half of it, absorbing the solver's round-off); ``lyapunov``: ``"phase"`` one matrix per tick phase (a mode with fewer samples
+    in flight uses its leading block: fewer variables, the solve is far cheaper) or ``"mode"`` one per
+    mode (less conservative). Raises :class:`netsus.design.errors.SolverError` when the solver does not
+    end optimal and :class:`netsus.design.errors.RecheckError` when its point fails the re-check.
+    """
+    import time
+
+    import cvxpy as cp
+
+    from ..design._sdp import LmiCheck, raise_on_failures, recheck
+    from ..design.errors import InfeasibleError, SolverError
+
+    lo, hi = (float(v) for v in rho_range)
+    if not (0.0 < lo <= hi):
+        raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
+        raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for, in units of the "
+                         f"passive cost per tick per unit scaled state) must be in (0, 0.1)")
+    delta = margin
+    lp = closed_loop(ctrl, problem, output)
+    eps = float(ctrl.silence) if ctrl.silence is not None else 0.0
+    d_min, d_max = problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max)
+    mt = automaton(lp.N, d_min, d_max, silence=eps > 0)
+    modes, trans = mt
+    n = lp.n
+    sc = _scales(lp, mt, eps)
+
+    def D(mode):                                        # xi = D xi_scaled
+        return np.concatenate([sc[:2 * n], np.full(mode.m, sc[-1])])
+
+    if lyapunov not in LYAPUNOV:
+        raise ValueError(f"lyapunov = {lyapunov!r} is not allowed; use one of {LYAPUNOV}")
+    if lyapunov == "mode":
+        P = {md: cp.Variable((lp.dim(md), lp.dim(md)), symmetric=True) for md in modes}
+        base = list(modes)
+    else:
+        big = {}
+        for md in modes:
+            big[md.phase] = max(big.get(md.phase, 0), lp.dim(md))
+        Pq = {q: cp.Variable((d, d), symmetric=True) for q, d in big.items()}
+        P = {md: Pq[md.phase][:lp.dim(md), :lp.dim(md)] for md in modes}
+        base = [max((md for md in modes if md.phase == q), key=lp.dim) for q in sorted(big)]
+    t = cp.Variable(lp.N)
+    gam = cp.Variable(nonneg=True) if lp.R > 0 else None
+    cons, blocks, lmis = [], [], []
+    Rs = lp.R / sc[-1] ** 2                             # the sensor noise variance, scaled
+    from ..bound.core import _setup
+    pas_ms = _setup(problem)[0].passive_ms[output]
+    cn = max(pas_ms * ctrl.T - lp.noise_int, 1e-12 * pas_ms * ctrl.T)  # passive cost per tick: the unit of V
+    for md in modes:
+        Ds = D(md)
+        Gs = (lp.Qd / Ds[:n, None]) / Ds[None, :n]
+        cons.append(t[md.phase] >= cp.trace(P[md][:n, :n] @ Gs))
+    vertices_t = sorted({lo, hi})
+    for tr in trans:
+        Ds, Dd = D(tr.src), D(tr.dst)
+        vs = vertices_t if tr.new is not None else [1.0]
+        tau = cp.Variable(nonneg=True) if tr.new else None
+        for rs in vs:
+            for rt in vertices_t:
+                A, F, y, extra, _u = tick_map(lp, tr, rs, rt)
+                ex = np.full(len(extra), sc[-1])
+                Dz = np.concatenate([Ds, ex])
+                As = (A * Dz[None, :]) / Dd[:, None]
+                Fs = F * Dz[None, :] / math.sqrt(cn)
+                ys = y * Dz[None, :]
+                ne = len(extra)
+                diag_extra = [tau if name == "e" else gam for name in extra]
+                if ne:
+                    Pi = cp.bmat([[P[tr.src] - delta * np.eye(lp.dim(tr.src)), np.zeros((lp.dim(tr.src), ne))],
+                                  [np.zeros((ne, lp.dim(tr.src))), cp.diag(cp.hstack(diag_extra))]])
+                else:
+                    Pi = P[tr.src] - delta * np.eye(lp.dim(tr.src))
+                if tr.new:
+                    Pi = Pi - tau * (eps ** 2) * (ys.T @ ys)
+                blocks.append((tr, rs, rt, As, Fs, ys, extra, tau))
+                M = Pi - Fs.T @ Fs - As.T @ P[tr.dst] @ As
+                lmis.append(0.5 * (M + M.T))
+    for md in base:
+        cons.append(P[md] >> delta * np.eye(lp.dim(md)))
+    obj = cp.sum(t) / lp.N + (gam * Rs / lp.N if gam is not None else 0.0)
+    kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
+    where = (f"every FIFO delay pattern in [{d_min}, {d_max}] ticks, "
+             f"{'every relative-trigger sequence (eps ' + format(eps, 'g') + '), ' if eps > 0 else ''}"
+             f"rho in [{lo:g}, {hi:g}]")
+
+    def solve(problem_):
+        t0 = time.perf_counter()
+        try:
+            problem_.solve(solver=solver, verbose=verbose, **kw)
+        except cp.error.SolverError as err:
+            raise SolverError(f"receiver certificate: the solver failed ({err}); no bound is proven for {where} "
+                              f"(Clarabel solves these LMIs at a constant delay only: docs/bound.md, section 9)") from err
+        return str(problem_.status), time.perf_counter() - t0
+
+    def check():
+        """The numpy re-check: ``P_s > 0`` and ``lambda_min(M) >= -margin / 2`` for every block, which
+        proves ``V' <= V - cost - (margin / 2) |xi|^2`` (the solver's round-off absorbed by the margin)."""
+        Pv = {md: 0.5 * (P[md].value + P[md].value.T) for md in modes}
+        gv = float(gam.value) if gam is not None else 0.0
+        margins, failures = recheck([LmiCheck(f"P{md}", Pv[md], "pos") for md in modes])
+        for bi, (tr, rs, rt, As, Fs, ys, extra, tau) in enumerate(blocks):
+            Pi = np.zeros((As.shape[1], As.shape[1]))
+            ds = lp.dim(tr.src)
+            Pi[:ds, :ds] = Pv[tr.src] - delta * np.eye(ds)
+            for j, name in enumerate(extra):
+                Pi[ds + j, ds + j] = float(tau.value) if name == "e" else gv
+            if tr.new:
+                Pi -= float(tau.value) * eps ** 2 * (ys.T @ ys)
+            M = Pi - Fs.T @ Fs - As.T @ Pv[tr.dst] @ As
+            ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
+            name = f"tick {bi} ({tr.src} -> {tr.dst}, rho {rs:g}/{rt:g})"
+            margins[name] = ev
+            if ev < -0.5 * delta:
+                failures.append((name, -ev))
+        return Pv, gv, margins, failures
+
+    # stage 1: the least bound
+    prob = cp.Problem(cp.Minimize(obj), cons + [M >> 0 for M in lmis])
+    status, secs = solve(prob)
+    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        raise InfeasibleError(f"receiver certificate: the LMIs are infeasible ({status}): no mode-dependent "
+                              f"quadratic decrease exists for {where}; nothing is proven")
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        raise SolverError(f"receiver certificate: solver status {status!r}; no bound is proven for {where}")
+    stages = [status]
+    Pv, gv, margins, failures = check()
+    raise_on_failures(failures, "receiver certificate")
+    tq = np.zeros(lp.N)
+    for md in modes:
+        Ds = D(md)
+        Gs = (lp.Qd / Ds[:n, None]) / Ds[None, :n]
+        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:n, :n] @ Gs)))
+    ms = cn * (tq.sum() / lp.N + gv * Rs / lp.N) / ctrl.T + lp.noise_int / ctrl.T
+    pas = math.sqrt(pas_ms)
+    rms = math.sqrt(ms)
+    trig = (f"the relative trigger with epsilon {eps:g} (unsent samples used as y_ref)" if eps > 0
+            else "periodic transmission")
+    claim = (f"for every FIFO delay pattern in [{problem.delay_min:g}, {problem.delay_max:g}] s "
+             f"({d_min}..{d_max} ticks of {ctrl.T:g} s), every rho path in [{lo:g}, {hi:g}] constant over "
+             f"each tick, and {trig}: exponentially stable, and the RMS of {output} is at most "
+             f"{rms:.6g} ({rms / pas:.4f} x passive)")
+    return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
+                               ratio=rms / pas, claim=claim, modes=len(modes), transitions=len(trans),
+                               lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
+                               status=" -> ".join(stages), info={"margin_proven": delta / 2, "rho_range": [lo, hi], "lyapunov": lyapunov,
+                                                              "silence": ctrl.silence})

@@ -1,0 +1,150 @@
+"""The fixed-gain receiver's certificate (netsus.control.receiver_certificate) against independent checks.
+
+* the automaton covers every FIFO schedule a channel with delays in [d_m, d_M] ticks can produce
+  (brute force over random schedules);
+* the switched linear model is the receiver: driven by the same packets, its force equals that of
+  :class:`netsus.control.timestamped.TimeStampedNode` (the production receiver, written on estimates,
+  not innovations) tick by tick, with unsent samples, the relative trigger and a varying rho;
+* at a constant delay (a single cycle of modes) the guaranteed cost is the exact periodic mean square
+  of :func:`netsus.control.timestamped.constant_delay_check` (a periodic Lyapunov equation on the
+  bound's periodic controller) and agrees with a brute-force run of the switched model;
+* a loop that is not stable fails with a clear message; bad input is refused.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from netsus.bound import BoundProblem
+from netsus.control import receiver_certificate as rc
+from netsus.control.timestamped import TimeStampedLQG, constant_delay_check
+from netsus.design.errors import DesignError
+
+PAPER = BoundProblem(sample_period=0.02, delay_min=0.01, delay_max=0.05, budget_travel=0.994, budget_tyre=0.9975)
+SMALL = BoundProblem(sample_period=0.01, delay_min=0.005, delay_max=0.0075)     # N = 4, 2..3 ticks
+
+
+def fifo_schedule(rng, N, d_min, d_max, samples, p_silent=0.0):
+    """Random FIFO arrivals: sample l (tick lN) arrives at max(previous, lN + U{d_min..d_max})."""
+    last, arrive, silent = -1, [], []
+    for l in range(samples):
+        last = max(last, l * N + int(rng.integers(d_min, d_max + 1)))
+        arrive.append(last)
+        silent.append(bool(rng.random() < p_silent))
+    return arrive, silent
+
+
+def test_automaton_covers_every_fifo_schedule():
+    N, d_min, d_max = 8, 4, 20
+    modes, trans = rc.automaton(N, d_min, d_max, silence=True)
+    allowed = set(trans)
+    rng = np.random.default_rng(0)
+    seen = set()
+    for _ in range(40):
+        arrive, silent = fifo_schedule(rng, N, d_min, d_max, 60, p_silent=0.3)
+        mode = rc.Mode(0, ())
+        for n in range(50 * N):
+            new = silent[n // N] if n % N == 0 else None
+            k = sum(1 for a in arrive if a == n)
+            slots = mode.flags if new is None else (new,) + mode.flags
+            tr = rc.Transition(mode, rc.Mode((n + 1) % N, slots[:len(slots) - k]), new, k)
+            assert tr in allowed, tr
+            seen.add(tr)
+            mode = tr.dst
+    assert len(seen) > 0.9 * len(allowed)           # and the automaton is not much larger than needed
+    assert max(m.m for m in modes) == 3             # at most ceil(20 / 8) = 3 samples in flight
+
+
+def test_switched_model_is_the_receiver():
+    ctrl = TimeStampedLQG.from_bound(PAPER, gain="stationary", filter_effectiveness=0.8, silence=0.316)
+    lp = rc.closed_loop(ctrl, PAPER)
+    N, eps = ctrl.N, ctrl.silence
+    d_min, d_max = PAPER.delay_ticks(PAPER.delay_min), PAPER.delay_ticks(PAPER.delay_max)
+    rng = np.random.default_rng(3)
+    Gv = rc.noise_factor(lp.Qd)
+    rho = lambda k: 0.6 + 0.4 * math.sin(0.05 * k)                          # noqa: E731
+    node = ctrl.node()
+    x, uprev, yref, last = np.zeros(lp.n), 0.0, None, -1
+    packets, xs, ks, news, es, u_node = {}, [], [], [], [], []
+    for n in range(1000):
+        r = rho(n)
+        if n % N == 0:                                   # the relative trigger, the FIFO channel
+            l, y = n // N, float(lp.Cy1 @ x + r * lp.Dy1 * uprev)
+            sent = yref is None or abs(y - yref) > eps * abs(y)
+            news.append(not sent)
+            es.append(0.0 if sent else yref - y)
+            if sent:
+                last = max(last, n + int(rng.integers(d_min, d_max + 1)))
+                packets.setdefault(last, []).append(SimpleNamespace(index=l, value=y))
+                yref = y
+        else:
+            news.append(None)
+            es.append(None)
+        before = node.updates
+        u = node.command(n, packets.get(n, []))
+        ks.append(node.updates - before)
+        u_node.append(u)
+        x = lp.Phi @ x + r * lp.Gamma1 * u + Gv @ rng.standard_normal(lp.n)
+        xs.append(x.copy())
+        uprev = u
+    assert sum(1 for v in news if v) > 5                 # some samples were not sent
+    allowed = set(rc.automaton(N, d_min, d_max, True)[1])
+    mode, xi, u_model = rc.Mode(0, ()), np.zeros(2 * lp.n), []
+    for n in range(1000):
+        slots = mode.flags if news[n] is None else (news[n],) + mode.flags
+        tr = rc.Transition(mode, rc.Mode((n + 1) % N, slots[:len(slots) - ks[n]]), news[n], ks[n])
+        assert tr in allowed
+        A, _, _, extra, urow = rc.tick_map(lp, tr, rho(n), rho(n))
+        z = np.concatenate([xi, [es[n]] if "e" in extra else []])
+        u_model.append(float((urow @ z)[0]))
+        xi = A @ z
+        xi[:lp.n] = xs[n]                                # the same plant noise
+        mode = tr.dst
+    u_node, u_model = np.array(u_node), np.array(u_model)
+    assert np.max(np.abs(u_node - u_model)) < 1e-9 * np.max(np.abs(u_node))
+
+
+def test_constant_delay_bound_is_the_exact_mean_square():
+    problem = dataclasses.replace(SMALL, delay_max=SMALL.delay_min)
+    ctrl = TimeStampedLQG.from_bound(problem, gain="stationary", filter_effectiveness=0.8)
+    cert = rc.certify_receiver(ctrl, problem, output="wk", rho_range=(1.0, 1.0), margin=1e-7)
+    assert cert.proven and cert.modes == 4 and cert.status == "optimal"
+    exact = constant_delay_check(ctrl, problem, rhos=(1.0,), delays=[problem.delay_min])[0]
+    exact_ratio = 1.0 - exact["wk_improvement_pct"] / 100.0
+    assert cert.ratio == pytest.approx(exact_ratio, rel=2e-4)
+    assert cert.ratio >= exact_ratio * (1 - 1e-6)        # a bound, never below the exact figure
+    lp = rc.closed_loop(ctrl, problem, "wk")             # and the brute-force run of the same loop
+    mt = rc.automaton(lp.N, 2, 2, False)
+    ms = rc.simulate_switched(lp, mt, 60000, lambda k: 1.0, lambda g, opts: opts[0], seed=5)[2]
+    assert ms == pytest.approx(cert.ms_bound, rel=0.05)
+
+
+def test_unstable_loop_is_refused():
+    ctrl = TimeStampedLQG.from_bound(SMALL, gain="stationary", filter_effectiveness=0.8)
+    wild = dataclasses.replace(ctrl, L=40.0 * ctrl.L)
+    assert not all(r["stable"] for r in constant_delay_check(wild, SMALL, rhos=(1.0,)))
+    with pytest.raises(DesignError, match="receiver certificate"):
+        rc.certify_receiver(wild, SMALL, rho_range=(1.0, 1.0))
+
+
+def test_bad_input_is_refused():
+    tv = TimeStampedLQG.from_bound(SMALL)
+    with pytest.raises(ValueError, match="stationary"):
+        rc.certify_receiver(tv, SMALL)
+    ctrl = TimeStampedLQG.from_bound(SMALL, gain="stationary")
+    with pytest.raises(ValueError, match="rho_range"):
+        rc.certify_receiver(ctrl, SMALL, rho_range=(0.0, 1.0))
+    with pytest.raises(ValueError, match="margin"):
+        rc.certify_receiver(ctrl, SMALL, margin=0.5)
+    with pytest.raises(ValueError, match="lyapunov"):
+        rc.certify_receiver(ctrl, SMALL, lyapunov="common")
+    with pytest.raises(ValueError, match="output"):
+        rc.certify_receiver(ctrl, SMALL, output="comfort")
+    with pytest.raises(ValueError, match="does not match"):
+        rc.certify_receiver(ctrl, PAPER)
+    with pytest.raises(ValueError, match="d_min"):
+        rc.automaton(4, 3, 2, False)
