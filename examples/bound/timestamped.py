@@ -31,7 +31,8 @@ from netsus.sim import simulate
 ap = argparse.ArgumentParser()
 ap.add_argument("problem")
 ap.add_argument("--filter-effectiveness", type=float, default=1.0)
-ap.add_argument("--gain", default="time_varying")
+ap.add_argument("--gain", default="time_varying",
+                help="time_varying (Kalman gain per packet) or stationary (fixed gains: a switched linear receiver)")
 ap.add_argument("--budget-travel", type=float, default=None)
 ap.add_argument("--budget-tyre", type=float, default=None)
 ap.add_argument("--duration", type=float, default=120.0)
