@@ -123,6 +123,52 @@ def test_constant_delay_bound_is_the_exact_mean_square():
     assert ms == pytest.approx(cert.ms_bound, rel=0.05)
 
 
+def test_interval_certificate_bounds_every_simulated_pattern():
+    # the one delay interval Clarabel is known to solve (docs/bound.md, section 9): if it does, the
+    # guaranteed mean square must hold for random, always-late and always-early deliveries and cover
+    # both constant delays
+    design = dataclasses.replace(SMALL, budget_travel=0.994, budget_tyre=0.9975)
+    ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=0.8)
+    try:
+        cert = rc.certify_receiver(ctrl, SMALL, output="wk", rho_range=(1.0, 1.0))
+    except DesignError as err:                      # the solver's known fragility, not a wrong bound
+        pytest.xfail(f"Clarabel did not solve the interval LMI here: {err}")
+    assert cert.proven and cert.transitions == 6
+    lp = rc.closed_loop(ctrl, SMALL, "wk")
+    modes, trans = rc.automaton(lp.N, 2, 3, False)
+    # always early / always late: the constant delays, exact
+    exact = [1.0 - r["wk_improvement_pct"] / 100.0
+             for r in constant_delay_check(ctrl, SMALL, rhos=(1.0,), delays=[0.005, 0.0075])]
+    assert cert.ratio >= max(exact)
+    # each allowed delivery equally likely: a Markov jump linear system, exact by its second moments
+    out = {md: [t for t in trans if t.src == md] for md in modes}
+    G = rc.noise_factor(lp.Qd)
+    S = {md: np.zeros((lp.dim(md), lp.dim(md))) for md in modes}
+    prob = {md: 0.0 for md in modes}
+    prob[rc.Mode(0, ())] = 1.0
+    maps = {t: rc.tick_map(lp, t, 1.0, 1.0) for t in trans}
+    cost = []
+    for k in range(1500 * lp.N):
+        S2 = {md: np.zeros_like(S[md]) for md in modes}
+        p2 = {md: 0.0 for md in modes}
+        c = 0.0
+        for md in modes:
+            for t in out[md]:
+                w = 1.0 / len(out[md])
+                A, F, _, _, _ = maps[t]
+                c += w * float(np.trace(F @ S[md] @ F.T))
+                S2[t.dst] += w * (A @ S[md] @ A.T)
+                S2[t.dst][:lp.n, :lp.n] += w * prob[md] * (G @ G.T)
+                p2[t.dst] += w * prob[md]
+        S, prob = S2, p2
+        cost.append(c)
+    ms_random = sum(cost[-lp.N:]) / (lp.N * lp.T) + lp.noise_int / lp.T
+    assert ms_random <= cert.ms_bound
+    assert ms_random == pytest.approx(rc.simulate_switched(lp, (modes, trans), 40000, lambda k: 1.0,
+                                                           lambda g, opts: opts[g.integers(len(opts))],
+                                                           seed=5)[2], rel=0.1)
+
+
 def test_unstable_loop_is_refused():
     ctrl = TimeStampedLQG.from_bound(SMALL, gain="stationary", filter_effectiveness=0.8)
     wild = dataclasses.replace(ctrl, L=40.0 * ctrl.L)

@@ -54,13 +54,15 @@ re-checked in numpy (eigenvalues of every block, the solver's round-off absorbed
 and an error is raised if the check fails.
 
 **Known limit** (``docs/bound.md``, section 9): at a constant delay (one cycle of modes) the bound is
-the exact mean square and Clarabel solves it; with a delay interval Clarabel stalls on these LMIs
-(``NumericalError`` or a point that fails the re-check by about 1e-5), and on the paper's network
-(4..20 ticks) its objective grows without settling, so no bound is proven there. The error says so.
+the exact mean square and Clarabel solves it; with a delay interval Clarabel mostly stalls on these
+LMIs (``NumericalError`` or a point that fails the re-check by about 1e-5; one 2-3 tick case passes),
+and on the paper's network (4..20 ticks) its objective grows without settling, so no bound is proven
+there. The error says so.
 """
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -261,10 +263,13 @@ def simulate_switched(lp: _Loop, modes_trans, ticks: int, rho, choose, seed: int
     mode = Mode(0, ())
     xi = np.zeros(lp.dim(mode))
     us, path, cost = [], [], 0.0
+    maps: dict = {}
     for k in range(ticks):
         tr = choose(rng, by_src[mode])
         rh = float(rho(k))
-        A, F, y, extra, urow = tick_map(lp, tr, rh, rh)
+        if (tr, rh) not in maps:
+            maps[(tr, rh)] = tick_map(lp, tr, rh, rh)
+        A, F, y, extra, urow = maps[(tr, rh)]
         z = list(xi)
         if "e" in extra:
             yv = float(y[0, :xi.size] @ xi)
@@ -461,10 +466,12 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     def solve(problem_):
         t0 = time.perf_counter()
         try:
-            problem_.solve(solver=solver, verbose=verbose, **kw)
+            with warnings.catch_warnings():             # the status is reported, and re-checked
+                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+                problem_.solve(solver=solver, verbose=verbose, **kw)
         except cp.error.SolverError as err:
             raise SolverError(f"receiver certificate: the solver failed ({err}); no bound is proven for {where} "
-                              f"(Clarabel solves these LMIs at a constant delay only: docs/bound.md, section 9)") from err
+                              f"(Clarabel seldom solves these LMIs beyond a constant delay: docs/bound.md, section 9)") from err
         return str(problem_.status), time.perf_counter() - t0
 
     def check():
