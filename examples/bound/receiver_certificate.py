@@ -1,0 +1,51 @@
+"""Try to certify the time-stamped receiver with fixed gains (netsus.control.receiver_certificate).
+
+python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter-effectiveness RHO_F]
+                                             [--budget-travel X] [--budget-tyre X] [--silence EPS]
+                                             [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
+
+Builds ``TimeStampedLQG.from_bound(..., gain="stationary")`` (the design budgets given here replace the
+problem's for the controller only) and runs ``certify_receiver`` over the problem's delay interval,
+rho in [R, 1] (default R = 1) and, with ``--silence``, the relative trigger with that epsilon. Prints
+JSON: the certificate (guaranteed RMS of the output over passive, for every FIFO delivery pattern) or
+the solver's error, and the exact constant-delay loops for comparison. Clarabel solves these LMIs
+seldom beyond a constant delay (docs/bound.md, section 9).
+"""
+import argparse
+import dataclasses
+import json
+import time
+
+from netsus.bound import load_problem
+from netsus.control.receiver_certificate import certify_receiver
+from netsus.control.timestamped import TimeStampedLQG, constant_delay_check
+from netsus.design.errors import DesignError
+
+ap = argparse.ArgumentParser()
+ap.add_argument("problem")
+ap.add_argument("--rho-min", type=float, default=1.0)
+ap.add_argument("--filter-effectiveness", type=float, default=1.0)
+ap.add_argument("--budget-travel", type=float, default=None)
+ap.add_argument("--budget-tyre", type=float, default=None)
+ap.add_argument("--silence", type=float, default=None)
+ap.add_argument("--lyapunov", default="phase")
+ap.add_argument("--output", default="wk")
+a = ap.parse_args()
+
+bp = load_problem(a.problem)
+design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_travel,
+                             budget_tyre=a.budget_tyre or bp.budget_tyre)
+ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=a.filter_effectiveness,
+                                 silence=a.silence)
+t0 = time.perf_counter()
+out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence": a.silence,
+                      "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}}}
+try:
+    out["certificate"] = certify_receiver(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
+                                          lyapunov=a.lyapunov).to_dict()
+except DesignError as err:
+    out["certificate"] = {"proven": False, "error": str(err)}
+rhos = sorted({a.rho_min, 1.0})
+out["constant_delay"] = constant_delay_check(ctrl, bp, rhos=tuple(rhos))
+out["elapsed_s"] = time.perf_counter() - t0
+print(json.dumps(out, indent=1, default=float))
