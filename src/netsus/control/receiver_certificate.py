@@ -191,11 +191,12 @@ def closed_loop(ctrl, problem, output: str = "wk") -> _Loop:
 
 
 def tick_map(lp: _Loop, tr: Transition, rho_s: float, rho_t: float):
-    """The linear maps of one tick: ``(A, F, y, cols)``.
+    """The linear maps of one tick: ``(A, F, y, extra, u)``.
 
     Columns ``zeta = [xi; e (unsent new sample); n_s (sensor noise, R > 0)]``; ``A zeta`` is the next
     state (without the plant noise), ``F zeta`` the cost factor, ``y zeta`` the sampled accelerometer
-    (phase 0; zero row otherwise); ``cols`` names the extra columns.
+    (phase 0; zero row otherwise), ``u zeta`` the force of the tick [N]; ``extra`` names the extra
+    columns.
     """
     n, N = lp.n, lp.N
     s = tr.src
@@ -379,14 +380,17 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ``V' <= V - cost - margin |xi|^2`` the LMIs ask for (scaled coordinates, V in units of the
     passive cost per tick; the re-check proves half of it, absorbing the solver's round-off); ``lyapunov``: ``"phase"`` one matrix per tick phase (a mode with fewer samples
     in flight uses its leading block: fewer variables, the solve is far cheaper) or ``"mode"`` one per
-    mode (less conservative). Raises :class:`netsus.design.errors.SolverError` when the solver does not
-    end optimal and :class:`netsus.design.errors.RecheckError` when its point fails the re-check.
+    mode (less conservative). Clarabel's ``optimal_inaccurate`` (its reduced tolerances) is accepted
+    only through the re-check, and reported in ``status``. Raises
+    :class:`netsus.design.errors.InfeasibleError` when the LMIs are infeasible or the loop diverges,
+    :class:`netsus.design.errors.SolverError` for any other status or a solver failure and
+    :class:`netsus.design.errors.RecheckError` when the point fails the re-check.
     """
     import time
 
     import cvxpy as cp
 
-    from ..design._sdp import LmiCheck, raise_on_failures, recheck
+    from ..design._sdp import LmiCheck, assemble, raise_on_failures, recheck
     from ..design.errors import InfeasibleError, SolverError
 
     lo, hi = (float(v) for v in rho_range)
@@ -426,10 +430,25 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     from ..bound.core import _setup
     pas_ms = _setup(problem)[0].passive_ms[output]
     cn = max(pas_ms * ctrl.T - lp.noise_int, 1e-12 * pas_ms * ctrl.T)  # passive cost per tick: the unit of V
+    Qs = {}                                             # the plant noise in each mode's scaled coordinates
     for md in modes:
         Ds = D(md)
-        Gs = (lp.Qd / Ds[:n, None]) / Ds[None, :n]
-        cons.append(t[md.phase] >= cp.trace(P[md][:n, :n] @ Gs))
+        Qs[md] = (lp.Qd / Ds[:n, None]) / Ds[None, :n]
+        cons.append(t[md.phase] >= cp.trace(P[md][:n, :n] @ Qs[md]))
+
+    def block(b, Ps, Pd, tau, g, backend):
+        """``Pi - tau eps^2 y'y - F'F - A' P_s' A`` (module docstring) for CVXPY or numpy values."""
+        tr, _rs, _rt, As, Fs, ys, extra, _tau = b
+        ds, ne = lp.dim(tr.src), len(extra)
+        Pi = Ps - delta * np.eye(ds)
+        if ne:
+            diag = [tau if name == "e" else g for name in extra]
+            Pe = cp.diag(cp.hstack(diag)) if backend == "cvxpy" else np.diag(diag)
+            Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [ds, ne], backend)
+        if tr.new:
+            Pi = Pi - tau * (eps ** 2) * (ys.T @ ys)
+        return Pi - Fs.T @ Fs - As.T @ Pd @ As
+
     vertices_t = sorted({lo, hi})
     for tr in trans:
         Ds, Dd = D(tr.src), D(tr.dst)
@@ -443,17 +462,8 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                 As = (A * Dz[None, :]) / Dd[:, None]
                 Fs = F * Dz[None, :] / math.sqrt(cn)
                 ys = y * Dz[None, :]
-                ne = len(extra)
-                diag_extra = [tau if name == "e" else gam for name in extra]
-                if ne:
-                    Pi = cp.bmat([[P[tr.src] - delta * np.eye(lp.dim(tr.src)), np.zeros((lp.dim(tr.src), ne))],
-                                  [np.zeros((ne, lp.dim(tr.src))), cp.diag(cp.hstack(diag_extra))]])
-                else:
-                    Pi = P[tr.src] - delta * np.eye(lp.dim(tr.src))
-                if tr.new:
-                    Pi = Pi - tau * (eps ** 2) * (ys.T @ ys)
                 blocks.append((tr, rs, rt, As, Fs, ys, extra, tau))
-                M = Pi - Fs.T @ Fs - As.T @ P[tr.dst] @ As
+                M = block(blocks[-1], P[tr.src], P[tr.dst], tau, gam, "cvxpy")
                 lmis.append(0.5 * (M + M.T))
     for md in base:
         cons.append(P[md] >> delta * np.eye(lp.dim(md)))
@@ -480,15 +490,9 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         Pv = {md: 0.5 * (P[md].value + P[md].value.T) for md in modes}
         gv = float(gam.value) if gam is not None else 0.0
         margins, failures = recheck([LmiCheck(f"P{md}", Pv[md], "pos") for md in modes])
-        for bi, (tr, rs, rt, As, Fs, ys, extra, tau) in enumerate(blocks):
-            Pi = np.zeros((As.shape[1], As.shape[1]))
-            ds = lp.dim(tr.src)
-            Pi[:ds, :ds] = Pv[tr.src] - delta * np.eye(ds)
-            for j, name in enumerate(extra):
-                Pi[ds + j, ds + j] = float(tau.value) if name == "e" else gv
-            if tr.new:
-                Pi -= float(tau.value) * eps ** 2 * (ys.T @ ys)
-            M = Pi - Fs.T @ Fs - As.T @ Pv[tr.dst] @ As
+        for bi, b in enumerate(blocks):
+            tr, rs, rt, tau = b[0], b[1], b[2], b[7]
+            M = block(b, Pv[tr.src], Pv[tr.dst], float(tau.value) if tau is not None else 0.0, gv, "numpy")
             ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
             name = f"tick {bi} ({tr.src} -> {tr.dst}, rho {rs:g}/{rt:g})"
             margins[name] = ev
@@ -504,14 +508,11 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                               f"quadratic decrease exists for {where}; nothing is proven")
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         raise SolverError(f"receiver certificate: solver status {status!r}; no bound is proven for {where}")
-    stages = [status]
     Pv, gv, margins, failures = check()
     raise_on_failures(failures, "receiver certificate")
     tq = np.zeros(lp.N)
     for md in modes:
-        Ds = D(md)
-        Gs = (lp.Qd / Ds[:n, None]) / Ds[None, :n]
-        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:n, :n] @ Gs)))
+        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:n, :n] @ Qs[md])))
     ms = cn * (tq.sum() / lp.N + gv * Rs / lp.N) / ctrl.T + lp.noise_int / ctrl.T
     pas = math.sqrt(pas_ms)
     rms = math.sqrt(ms)
@@ -524,5 +525,5 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
                                ratio=rms / pas, claim=claim, modes=len(modes), transitions=len(trans),
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
-                               status=" -> ".join(stages), info={"margin_proven": delta / 2, "rho_range": [lo, hi], "lyapunov": lyapunov,
+                               status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi], "lyapunov": lyapunov,
                                                               "silence": ctrl.silence})
