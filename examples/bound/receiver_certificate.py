@@ -8,7 +8,9 @@ Builds ``TimeStampedLQG.from_bound(..., gain="stationary")`` (the design budgets
 problem's for the controller only) and runs ``certify_receiver`` over the problem's delay interval,
 rho in [R, 1] (default R = 1) and, with ``--silence``, the relative trigger with that epsilon. Prints
 JSON: the certificate (guaranteed RMS of the output over passive, for every FIFO delivery pattern) or
-the solver's error, and the exact constant-delay loops for comparison. Clarabel solves these LMIs
+the solver's error, the exact constant-delay loops for comparison and, without ``--silence``, the
+separation certificate at rho = rho_f (netsus.control.separation: exact, no LMI; a bound from the LMI
+is never below its worst case). Clarabel solves these LMIs
 seldom beyond a constant delay (docs/bound.md, section 9).
 """
 import argparse
@@ -18,6 +20,7 @@ import time
 
 from netsus.bound import load_problem
 from netsus.control.receiver_certificate import certify_receiver
+from netsus.control.separation import certify_separation
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check
 from netsus.design.errors import DesignError
 
@@ -45,6 +48,8 @@ try:
                                           lyapunov=a.lyapunov).to_dict()
 except DesignError as err:
     out["certificate"] = {"proven": False, "error": str(err)}
+if a.silence is None:
+    out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
 rhos = sorted({a.rho_min, 1.0})
 out["constant_delay"] = constant_delay_check(ctrl, bp, rhos=tuple(rhos))
 out["elapsed_s"] = time.perf_counter() - t0

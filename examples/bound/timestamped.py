@@ -4,7 +4,9 @@ python examples/bound/timestamped.py BOUND.toml [--filter-effectiveness RHO_F] [
                                                 [--budget-travel X] [--budget-tyre X] [--duration S]
                                                 [--silence EPS] [--road-seed N] [--network-seed N] [--online]
 
-Prints JSON (a run whose suspension travel passes 1 m or overflows is reported as ``diverged``): the bound (random-delay limit and its achievable figure), the exact constant-delay
+Prints JSON (a run whose suspension travel passes 1 m or overflows is reported as ``diverged``): the bound (random-delay limit and its achievable figure),
+with ``--gain stationary`` and no ``--silence`` the separation certificate (netsus.control.separation: the
+exact worst case over every FIFO delay pattern at rho = rho_f, and the exact figure for uniform delays), the exact constant-delay
 closed loops over the delay interval and rho in {1, 0.8, 0.6, 0.4, 0.2} (stable? Wk improvement,
 RMS travel and tyre load over passive), and simulations (ISO 8608 class B at 20 m/s, delays
 uniform on [tau_m, tau_M], seeds 11 / 4 unless given, the integral trigger of Section II-C and periodic
@@ -21,6 +23,7 @@ import time
 import numpy as np
 
 from netsus.bound import bound, load_problem
+from netsus.control.separation import certify_separation
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, simulate_timestamped
 from netsus.estimation import EffectivenessKalmanFilter
 from netsus.faults import Sinusoid
@@ -55,6 +58,8 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "gain": a.
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}},
        "random_delay_limit_wk_pct": limit["improvement_pct"]["wk"],
        "achievable_wk_pct": limit["achievable"]["improvement_pct"]["wk"]}
+if a.gain == "stationary" and a.silence is None:
+    out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
 rows = constant_delay_check(ctrl, bp)
 out["constant_delay"] = {"all_stable": all(r["stable"] for r in rows),
                          "worst_wk_improvement_pct": min((r.get("wk_improvement_pct", -np.inf) for r in rows)),

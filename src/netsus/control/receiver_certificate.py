@@ -57,7 +57,8 @@ and an error is raised if the check fails.
 the exact mean square and Clarabel solves it; with a delay interval Clarabel mostly stalls on these
 LMIs (``NumericalError`` or a point that fails the re-check by about 1e-5; one 2-3 tick case passes),
 and on the paper's network (4..20 ticks) its objective grows without settling, so no bound is proven
-there. The error says so.
+there. The error says so. At ``rho = rho_f`` with every sample sent the exact worst case is known
+without an LMI (:mod:`netsus.control.separation`), and this bound is never below it.
 """
 from __future__ import annotations
 

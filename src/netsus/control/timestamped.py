@@ -44,9 +44,11 @@ The applied force is ``rho u`` with rho unknown to the controller; its filter as
 With ``gain="stationary"`` an unsent sample (``silence``) is processed with the fixed gain
 ``K_silence = P_prior Cy' / (Cy P_prior Cy' + R + eps^2 E[y^2] / 3)`` (the pseudo-measurement's
 variance at the passive accelerometer mean square ``E[y^2]``), so the receiver is a switched linear
-system (:mod:`netsus.control.receiver_certificate` writes it out exactly). No certificate covers it
-yet (``docs/bound.md``, section 9): it is validated by simulation, by the covariance formula and by
-the exact loops at constant delays only.
+system (:mod:`netsus.control.receiver_certificate` writes it out exactly). With every sample sent and
+the actuator at ``rho = rho_f`` it is certified by separation (:mod:`netsus.control.separation`: the
+worst case over every FIFO delay pattern is the worst constant delay); over an effectiveness interval,
+or with an event trigger, no certificate covers it (``docs/bound.md``, section 9): it is validated by
+simulation, by the covariance formula and by the exact loops at constant delays only.
 """
 from __future__ import annotations
 
@@ -57,7 +59,8 @@ import numpy as np
 
 from ..estimation.loop import checked_estimate, describe_estimator
 
-__all__ = ["TimeStampedLQG", "TimeStampedNode", "GAINS", "simulate_timestamped", "constant_delay_check"]
+__all__ = ["TimeStampedLQG", "TimeStampedNode", "GAINS", "simulate_timestamped", "constant_delay_check",
+           "constant_delay_mean_squares"]
 
 #: Kalman gains of the time-stamped controller
 GAINS = ("time_varying", "stationary")
@@ -293,44 +296,66 @@ def simulate_timestamped(ctrl: TimeStampedLQG, vehicle, road, duration: float, *
                         rho_hat=np.array(node.rho_hat), estimator=res.info["controller"]["estimator"])
 
 
-def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=(1.0, 0.8, 0.6, 0.4, 0.2), delays=None) -> list[dict]:
-    """Exact closed loops of ``ctrl`` (stationary gain) at constant delays and constant effectiveness.
+def constant_delay_mean_squares(ctrl: TimeStampedLQG, problem, delay_ticks, rhos) -> dict:
+    """Exact mean squares of :data:`netsus.bound.model.OUTPUTS` of ``ctrl`` (stationary gain, every
+    sample sent) at each constant delay of ``delay_ticks`` [controller ticks] and constant rho of ``rhos``.
 
-    For a constant delay of ``d`` ticks and periodic transmission the receiver is the periodic
-    linear controller :func:`netsus.bound.lqg.build_controller` of its own filter model (the same
-    update written as a periodic system; ``tests/control/test_timestamped.py`` checks the two agree
-    tick by tick); the plant is ``problem``'s tick model with the force ``rho u``
-    (:func:`netsus.bound.model.with_effectiveness`) and the mean squares are exact
-    (:func:`netsus.bound.lqg.closed_loop_mean_squares`). ``delays`` [s] (default: five points
-    over ``[delay_min, delay_max]``). Returns one row per (delay, rho): ``delay_ticks``, ``rho``,
-    ``stable`` and, when stable, ``wk_improvement_pct``, ``travel_ratio``, ``tyre_ratio`` (RMS
-    over passive). A necessary check, not a proof: a random delay or a time-varying rho switches
-    between these loops, and switching can destabilise loops that are each stable.
+    For a constant delay of ``d`` ticks the receiver is the periodic linear controller
+    :func:`netsus.bound.lqg.build_controller` of its own filter model (the same update written as a
+    periodic system; ``tests/control/test_timestamped.py`` checks the two agree tick by tick); the
+    plant is ``problem``'s tick model with the force ``rho u``
+    (:func:`netsus.bound.model.with_effectiveness`) and the accelerometer noise of the problem, and the
+    mean squares are exact (:func:`netsus.bound.lqg.closed_loop_mean_squares`, a periodic Lyapunov
+    equation). Returns ``{(d, rho): array over OUTPUTS}``, ``None`` where the loop is unstable.
     """
     from ..bound.core import _setup
     from ..bound.lqg import Estimator, build_controller, closed_loop_mean_squares, sample_kalman
-    from ..bound.model import OUTPUTS, TickModel, discretise, with_effectiveness
+    from ..bound.model import TickModel, discretise, with_effectiveness
 
     model, _tick = _setup(problem)
-    pm = model.passive_ms
-    if delays is None:
-        delays = np.linspace(problem.delay_min, problem.delay_max, 5)
-    ds = sorted({problem.delay_ticks(float(d)) for d in delays})
     ftick = TickModel(T=ctrl.T, Phi=ctrl.Phi, Gamma=ctrl.Gamma[:, None], Qd=ctrl.Qd, M=_tick.M,
                       noise_int=_tick.noise_int,
                       model=with_effectiveness(model, ctrl.info.get("filter_effectiveness", 1.0)))
     plants = {float(r): discretise(with_effectiveness(model, float(r)), ctrl.T) for r in rhos}
-    rows = []
-    for d in ds:
+    out = {}
+    for d in sorted({int(d) for d in delay_ticks}):
         ref = sample_kalman(ftick, ctrl.N, d, ctrl.R)
         est = Estimator(N=ref.N, d=d, R=ref.R, information="output", P_prior=ref.P_prior, P_post=ref.P_post,
                         K=ctrl.K[:, None], E=ref.E, S=ref.S)
         periodic = build_controller(ftick, est, ctrl.L[None, :])
         for rho, plant in plants.items():
-            row = {"delay_ticks": d, "delay_s": d * ctrl.T, "rho": rho}
             try:
-                ms = closed_loop_mean_squares(plant, periodic)
+                out[(d, rho)] = closed_loop_mean_squares(plant, periodic, float(problem.sensor_noise_rms) ** 2)
             except ValueError:
+                out[(d, rho)] = None
+    return out
+
+
+def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=(1.0, 0.8, 0.6, 0.4, 0.2), delays=None) -> list[dict]:
+    """Exact closed loops of ``ctrl`` (stationary gain) at constant delays and constant effectiveness.
+
+    :func:`constant_delay_mean_squares` at ``delays`` [s] (default: five points over
+    ``[delay_min, delay_max]``), each taken as ``ceil(tau / T)`` ticks. Returns one row per (delay,
+    rho): ``delay_ticks``, ``rho``, ``stable`` and, when stable, ``wk_improvement_pct``,
+    ``travel_ratio``, ``tyre_ratio`` (RMS over passive). At ``rho = rho_f`` the worst of all delays is
+    the worst case over every FIFO delay pattern (:mod:`netsus.control.separation`); at another rho it is
+    a necessary check, not a proof: a random delay or a time-varying rho switches between these loops,
+    and switching can destabilise loops that are each stable.
+    """
+    from ..bound.core import _setup
+    from ..bound.model import OUTPUTS
+
+    pm = _setup(problem)[0].passive_ms
+    if delays is None:
+        delays = np.linspace(problem.delay_min, problem.delay_max, 5)
+    ds = sorted({problem.delay_ticks(float(d)) for d in delays})
+    table = constant_delay_mean_squares(ctrl, problem, ds, rhos)
+    rows = []
+    for d in ds:
+        for rho in (float(r) for r in rhos):
+            row = {"delay_ticks": d, "delay_s": d * ctrl.T, "rho": rho}
+            ms = table[(d, rho)]
+            if ms is None:
                 row["stable"] = False
             else:
                 row.update(stable=True,
