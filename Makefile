@@ -16,8 +16,10 @@ $(STAMP): pyproject.toml
 .PHONY: install test reproduce bench clean
 install: $(STAMP)
 
+# two pytest-xdist workers (the machines have 2 cores), one test file per worker at a time (module
+# fixtures and caches stay in one process), one BLAS thread each
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python -m pytest -n 2 --dist loadfile
 
 reproduce: $(STAMP)
 	$(BIN)/netsus reproduce --quick --out out/reproduce

@@ -80,7 +80,7 @@ def test_never_certifies_a_lifted_unstable_controller(fast):
     radius = max(lifted_spectral_radius(fast.plant_matrices(), bad.at(1.0), r, 0.0025, 2, d)
                  for r in (0.2, 1.0) for d in (1, 4))
     assert radius > 1.0
-    assert not sw.certify_switched(fast, bad, g_max=1e3).certified
+    assert not sw.certify_switched(fast, bad, g_max=1e3, substeps=2, try_direct=False).certified
 
 
 def test_certified_skyhook_bounds_the_simulated_gain(fast):
@@ -245,15 +245,19 @@ def test_age_certificate_rejects_a_destabilising_gain():
     bad = demo_skyhook(15000.0)
     radii = [lifted_spectral_radius(slow.plant_matrices(), bad.at(1.0), 1.0, 0.0025, 2, d) for d in range(1, 7)]
     assert min(radii) < 1.0 < max(radii)
-    cert = sw.certify_switched(slow, bad, lyapunov="age", g_max=16.0)
+    # the bracket search alone (try_direct=False: the direct minimisation spends its 500 iterations on an
+    # infeasible problem) and a 2-point sub-tick quadrature, to keep the test short
+    cert = sw.certify_switched(slow, bad, lyapunov="age", g_max=16.0, substeps=2, try_direct=False)
     assert not cert.certified and cert.gamma is None and cert.P is None
 
 
 def test_a_point_failing_the_recheck_falls_back_to_the_next_feasible_one(fast, monkeypatch):
     """The gamma search ends at its tightest feasible point; if the numpy re-check rejects it, the next
     larger feasible point (a certificate on its own, re-checked too) is returned; if every point fails,
-    nothing is certified. The re-check is stubbed to fail the tightest point: the plumbing, not the maths."""
-    ref = sw.certify_switched(fast, None)
+    nothing is certified. The re-check is stubbed to fail the tightest point: the plumbing, not the maths
+    (so the cheap phase certificate on a 2-point sub-tick quadrature)."""
+    kw = dict(lyapunov="phase", substeps=2)
+    ref = sw.certify_switched(fast, None, **kw)
     assert ref.certified
     real = sw.recheck
     calls = []
@@ -264,8 +268,8 @@ def test_a_point_failing_the_recheck_falls_back_to_the_next_feasible_one(fast, m
         return (margins, [("stub", -1.0)]) if len(calls) == 1 else (margins, failures)
 
     monkeypatch.setattr(sw, "recheck", fail_first)
-    cert = sw.certify_switched(fast, None)
+    cert = sw.certify_switched(fast, None, **kw)
     assert cert.certified and cert.gamma > ref.gamma and "not used" in cert.message
     monkeypatch.setattr(sw, "recheck", lambda checks: ({}, [("stub", -1.0)]))
-    cert = sw.certify_switched(fast, None)
+    cert = sw.certify_switched(fast, None, **kw)
     assert not cert.certified and cert.status == "recheck_failed" and "every feasible point" in cert.message

@@ -19,6 +19,7 @@ from netsus.design.problem import FaultSpec, problem_from_dict
 from netsus.design.sound import SOUND_ASSUMPTIONS, rho_rate_per_tick, sound_assumptions
 
 FAST = NetworkSpec(0.005, 0.0025, 0.002, 0.010)
+SUBSTEPS = 2          # sub-tick quadrature of the output energy: 2 keeps every claim below and halves the LMIs
 _CERTS: dict = {}
 
 
@@ -30,7 +31,7 @@ def fast():
 def _cert(problem, c, rate, pieces=1):
     key = (c, rate, pieces)
     if key not in _CERTS:
-        _CERTS[key] = sw.certify_switched(problem, demo_skyhook(c), lyapunov="phase", rho_rate=rate,
+        _CERTS[key] = sw.certify_switched(problem, demo_skyhook(c), lyapunov="phase", rho_rate=rate, substeps=SUBSTEPS,
                                           **({} if rate is None else {"rho_pieces": pieces}))
     return _CERTS[key]
 
