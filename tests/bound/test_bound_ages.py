@@ -179,6 +179,25 @@ def test_random_delay_limit_lies_between_the_constant_ends(paper_bound):
     assert "random delay" in r.summary()
 
 
+def test_guarantee_lies_below_the_random_delay_figure_and_the_constant_delay_ceiling(paper_bound):
+    """The time-stamped receiver's worst case over every FIFO pattern (netsus.control.separation) is a
+    figure one causal controller reaches at every constant delay, so it cannot beat the LQG optimum at the
+    maximum delay (the ``achievable`` ceiling, a separate dual optimisation), nor its own figure for
+    uniform delays."""
+    r = paper_bound
+    g = r.random_delay["guaranteed"]
+    assert g["proven"] and "every FIFO delivery pattern" in g["claim"]
+    ceiling = r.achievable["improvement_pct"]["wk"]
+    assert 0.0 < g["improvement_pct"]["wk"] <= ceiling < r.random_delay["achievable"]["improvement_pct"]["wk"]
+    assert g["travel_ratio"] >= 1.0 - 1e-6 and g["tyre_ratio"] >= 1.0 - 1e-6     # the budgets hold on average
+    assert problem_delays(r)[0] <= g["worst_delay_s"]["wk"] <= problem_delays(r)[1]
+    assert "guarantees Wk" in r.summary()
+
+
+def problem_delays(r):
+    return r.settings["delay_min_used"], r.settings["delay_max_used"]
+
+
 def test_random_delay_dual_is_a_bound_for_the_fifo_controller(setup):
     # weak duality across the two patterns: the achievable controller's cost is never below the bound
     m, pm, tick, w = setup

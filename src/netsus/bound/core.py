@@ -127,6 +127,12 @@ class BoundResult:
                          f"bound, {rd['achievable']['improvement_pct']['wk']:.2f} % achievable with time stamps "
                          f"(mean age of the newest sample {1e3 * rd['mean_age_s']['bound']:.1f} / "
                          f"{1e3 * rd['mean_age_s']['achievable']:.1f} ms)")
+            g = rd.get("guaranteed")
+            if g and g.get("proven"):
+                lines.append(f"  that controller (fixed gains, every sample sent, rho = 1) guarantees Wk "
+                             f"{g['improvement_pct']['wk']:.2f} % for every FIFO delay pattern, RMS travel <= "
+                             f"{g['travel_ratio']:.3f} and tyre load <= {g['tyre_ratio']:.3f} x passive "
+                             f"(its worst constant delay; netsus.control.separation)")
         lines.append("what the optimal controllers use (at the minimum delay):")
         lines.append(f"  {'':22s}{'RMS zs``':>10s}{'Wk':>9s}{'travel mm':>11s}{'tyre N':>9s}{'force N':>9s}"
                      .replace("``", "''"))
@@ -242,7 +248,29 @@ def _random_delay(problem: BoundProblem, model: AugmentedModel, tick: TickModel,
             out["bound"], out["improvement_pct"] = value, imp
         else:
             out["achievable"] = {"bound": value, "improvement_pct": imp}
+    if "wk" in objectives and problem.information == "output":
+        out["guaranteed"] = _guaranteed(problem)
     return out
+
+
+def _guaranteed(problem: BoundProblem) -> dict:
+    """What the achievable figure's own controller (the time-stamped receiver with fixed gains, every
+    sample sent, full effectiveness) guarantees for **every** FIFO delay pattern in the interval: its
+    worst constant delay, exact by :mod:`netsus.control.separation`. RMS over passive per output and the
+    Wk improvement [%]; ``proven`` False with the reason when the loop is not stable."""
+    from ..control.separation import certify_separation
+    from ..control.timestamped import TimeStampedLQG
+    from ..design.errors import DesignError
+
+    try:
+        cert = certify_separation(TimeStampedLQG.from_bound(problem, gain="stationary"), problem,
+                                  outputs=("wk", "travel", "tyre"))
+    except DesignError as err:
+        return {"proven": False, "error": str(err)}
+    return {"proven": True, "improvement_pct": {"wk": 100.0 * (1.0 - cert.worst["wk"]["ratio"])},
+            "worst_delay_s": {o: w["delay_ticks"] * problem.controller_period for o, w in cert.worst.items()},
+            "travel_ratio": cert.worst["travel"]["ratio"], "tyre_ratio": cert.worst["tyre"]["ratio"],
+            "claim": cert.claim}
 
 
 def bound(problem: BoundProblem, objectives=("wk", "rms")) -> BoundResult:
