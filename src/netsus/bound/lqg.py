@@ -360,4 +360,8 @@ def closed_loop_mean_squares(tick: TickModel, ctrl: PeriodicController, sensor_v
         Xi = Ss[p] @ Sig @ Ss[p].T + Ts[p] @ Wn @ Ts[p].T
         acc += np.einsum("kij,ji->k", tick.M, Xi)
         Sig = As[p] @ Sig @ As[p].T + Gs[p] @ Wn @ Gs[p].T
-    return acc / (N * tick.T) + tick.noise_int / tick.T
+    ms = acc / (N * tick.T) + tick.noise_int / tick.T
+    if not np.all(np.isfinite(ms)) or np.any(ms < -1e-9 * np.max(np.abs(ms))):
+        raise ValueError(f"closed loop too close to instability for an accurate mean square (spectral radius "
+                         f"{rho:.6f} over one sample period; a mean square came out negative)")
+    return ms

@@ -202,9 +202,10 @@ def certify_separation(ctrl, problem, outputs=("wk", "travel", "tyre", "force"))
     table = constant_delay_mean_squares(ctrl, problem, ds, (rho,))
     unstable = [d for d in ds if table[(d, rho)] is None]
     if rad_ctrl >= 1.0 or rad_filt >= 1.0 or unstable:
-        raise InfeasibleError(f"separation certificate: the loop is not stable (spectral radius of "
-                              f"Phi - Gamma_f L {rad_ctrl:.6g}, of the sample-rate filter error {rad_filt:.6g}, "
-                              f"unstable constant delays {unstable} ticks); nothing is proven")
+        raise InfeasibleError(f"separation certificate: the loop is not stable, or too close to instability "
+                              f"for an accurate mean square (spectral radius of Phi - Gamma_f L {rad_ctrl:.6g}, of "
+                              f"the sample-rate filter error {rad_filt:.6g}; failing constant delays {unstable} "
+                              f"ticks); nothing is proven")
     pas = _setup(problem)[0].passive_ms
     rows, worst = [], {}
     for d in ds:
