@@ -157,3 +157,19 @@ def test_bad_input_and_unstable_loop_are_refused():
     with pytest.raises(InfeasibleError, match="not stable"):
         certify_separation(dataclasses.replace(ctrl, L=40.0 * ctrl.L), SMALL)
     assert _setup(SMALL)[0].passive_ms["force"] == 0.0
+
+
+def test_a_near_marginal_loop_is_refused_not_given_a_negative_mean_square():
+    """No weight on travel: the LQR leaves a mode at spectral radius 0.99993 per tick, and the periodic
+    Lyapunov solution of one constant delay loses its accuracy (a negative mean square): refused."""
+    from netsus.bound.core import _budgets
+    from netsus.bound.dual import _weights
+    from netsus.bound.lqg import lqr_gain
+
+    fast = BoundProblem(sample_period=0.005, delay_min=0.002, delay_max=0.010)
+    model, tick = _setup(fast)
+    pm = model.passive_ms
+    L = lqr_gain(tick, _weights("wk", np.array([0.0, 10.0, 1e-6]), pm["wk"], _budgets(fast, pm)))
+    ctrl = dataclasses.replace(TimeStampedLQG.from_bound(fast, gain="stationary"), L=L[0])
+    with pytest.raises(InfeasibleError, match="too close to instability"):
+        certify_separation(ctrl, fast)
