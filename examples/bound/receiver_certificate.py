@@ -3,6 +3,7 @@
 python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter-effectiveness RHO_F]
                                              [--budget-travel X] [--budget-tyre X] [--silence EPS]
                                              [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
+                                             [--coordinates error|estimate]
 
 Builds ``TimeStampedLQG.from_bound(..., gain="stationary")`` (the design budgets given here replace the
 problem's for the controller only) and runs ``certify_receiver`` over the problem's delay interval,
@@ -33,6 +34,7 @@ ap.add_argument("--budget-tyre", type=float, default=None)
 ap.add_argument("--silence", type=float, default=None)
 ap.add_argument("--lyapunov", default="phase")
 ap.add_argument("--output", default="wk")
+ap.add_argument("--coordinates", default="error", help="error ([xhat; xbar - xhat; r], default) or estimate")
 a = ap.parse_args()
 
 bp = load_problem(a.problem)
@@ -45,7 +47,7 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence":
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}}}
 try:
     out["certificate"] = certify_receiver(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
-                                          lyapunov=a.lyapunov).to_dict()
+                                          lyapunov=a.lyapunov, coordinates=a.coordinates).to_dict()
 except DesignError as err:
     out["certificate"] = {"proven": False, "error": str(err)}
 if a.silence is None:

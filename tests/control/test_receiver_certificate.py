@@ -108,10 +108,13 @@ def test_switched_model_is_the_receiver():
     assert np.max(np.abs(u_node - u_model)) < 1e-9 * np.max(np.abs(u_node))
 
 
-def test_constant_delay_bound_is_the_exact_mean_square():
+@pytest.mark.parametrize("coordinates", rc.COORDINATES)
+def test_constant_delay_bound_is_the_exact_mean_square(coordinates):
+    """In either coordinates (a change of coordinates leaves the LMIs' solutions in one-to-one correspondence)."""
     problem = dataclasses.replace(SMALL, delay_max=SMALL.delay_min)
     ctrl = TimeStampedLQG.from_bound(problem, gain="stationary", filter_effectiveness=0.8)
-    cert = rc.certify_receiver(ctrl, problem, output="wk", rho_range=(1.0, 1.0), margin=1e-7)
+    cert = rc.certify_receiver(ctrl, problem, output="wk", rho_range=(1.0, 1.0), margin=1e-7,
+                               coordinates=coordinates)
     assert cert.proven and cert.modes == 4 and cert.status == "optimal"
     exact = constant_delay_check(ctrl, problem, rhos=(1.0,), delays=[problem.delay_min])[0]
     exact_ratio = 1.0 - exact["wk_improvement_pct"] / 100.0
@@ -188,6 +191,8 @@ def test_bad_input_is_refused():
         rc.certify_receiver(ctrl, SMALL, margin=0.5)
     with pytest.raises(ValueError, match="lyapunov"):
         rc.certify_receiver(ctrl, SMALL, lyapunov="common")
+    with pytest.raises(ValueError, match="coordinates"):
+        rc.certify_receiver(ctrl, SMALL, coordinates="polar")
     with pytest.raises(ValueError, match="output"):
         rc.certify_receiver(ctrl, SMALL, output="comfort")
     with pytest.raises(ValueError, match="does not match"):

@@ -54,10 +54,13 @@ re-checked in numpy (eigenvalues of every block, the solver's round-off absorbed
 and an error is raised if the check fails.
 
 **Known limit** (``docs/bound.md``, section 9): at a constant delay (one cycle of modes) the bound is
-the exact mean square and Clarabel solves it; with a delay interval Clarabel mostly stalls on these
-LMIs (``NumericalError`` or a point that fails the re-check by about 1e-5; one 2-3 tick case passes),
-and on the paper's network (4..20 ticks) its objective grows without settling, so no bound is proven
-there. The error says so. At ``rho = rho_f`` with every sample sent the exact worst case is known
+the exact mean square and Clarabel solves it. With a delay interval it is fragile: in the coordinates
+``[xbar; xhat; r]`` it solves a 2-3 tick case and the fast network at rho = 1 and stalls on most others
+(``NumericalError``, or a point that fails the re-check by about 1e-5; on the paper network the objective
+grows without settling); in the error coordinates (default) it also solves the paper network's
+bound-own receiver at rho = 1, still fails for a filter at rho_f = 0.8, and finds no decrease for rho
+switching in [0.2, 1]. The error
+says so. At ``rho = rho_f`` with every sample sent the exact worst case is known
 without an LMI (:mod:`netsus.control.separation`), and this bound is never below it.
 """
 from __future__ import annotations
@@ -329,14 +332,15 @@ class ReceiverCertificate:
 
 
 def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
-    """Coordinate scales (RMS of each state in a random-pattern run) for the solver's conditioning."""
+    """Coordinate scales (RMS of each state in a random-pattern run) for the solver's conditioning:
+    ``[xbar (n); xhat (n); xbar - xhat (n); innovations (1)]``."""
     n = lp.n
     by_src = _by_source(mt[1])
     rng = np.random.default_rng(1)
     Gv = noise_factor(lp.Qd)
     mode, xi = Mode(0, ()), np.zeros(lp.dim(Mode(0, ())))
     np_err = np.seterr(over="ignore", invalid="ignore")
-    acc, cnt = np.zeros(2 * n + 1), np.zeros(2 * n + 1)
+    acc, cnt = np.zeros(3 * n + 1), np.zeros(3 * n + 1)
     for k in range(4000 * lp.N):
         opts = by_src[mode]
         tr = opts[rng.integers(len(opts))]
@@ -347,7 +351,8 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
         mode = tr.dst
         if k > 200:
             acc[:2 * n] += xi[:2 * n] ** 2
-            cnt[:2 * n] += 1
+            acc[2 * n:3 * n] += (xi[:n] - xi[n:2 * n]) ** 2
+            cnt[:3 * n] += 1
             acc[-1] += float(np.sum(xi[2 * n:] ** 2))
             cnt[-1] += mode.m
     np.seterr(**np_err)
@@ -356,7 +361,7 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
         from ..design.errors import InfeasibleError
         raise InfeasibleError("receiver certificate: the loop diverges on a random delay pattern at rho = 1; "
                               "it is not stable, so nothing can be certified")
-    for blk in (slice(0, n), slice(n, 2 * n)):         # no coordinate below 1 % of its block's largest:
+    for blk in (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n)):         # no coordinate below 1 % of its block's largest:
         sc[blk] = np.maximum(sc[blk], 1e-2 * sc[blk].max())  # a tiny one would blow up the scaled A
     return np.where(sc > 0, sc, 1.0)
 
@@ -370,8 +375,13 @@ CLARABEL_SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-7, "tol_feas": 1e-7,
                      "reduced_tol_ktratio": 1e-3}
 
 
+#: the coordinates the LMIs are written in: ``[xbar; xhat; r]`` or ``[xhat; xbar - xhat; r]``
+COORDINATES = ("estimate", "error")
+
+
 def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
-                     lyapunov: str = "phase", solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
+                     lyapunov: str = "phase", solver: str = "CLARABEL", verbose: bool = False,
+                     coordinates: str = "error") -> ReceiverCertificate:
     """Prove the guaranteed mean square of ``output`` for ``ctrl`` on ``problem`` (module docstring).
 
     ``ctrl``: a :class:`netsus.control.timestamped.TimeStampedLQG` with ``gain = "stationary"``
@@ -381,7 +391,10 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ``V' <= V - cost - margin |xi|^2`` the LMIs ask for (scaled coordinates, V in units of the
     passive cost per tick; the re-check proves half of it, absorbing the solver's round-off); ``lyapunov``: ``"phase"`` one matrix per tick phase (a mode with fewer samples
     in flight uses its leading block: fewer variables, the solve is far cheaper) or ``"mode"`` one per
-    mode (less conservative). Clarabel's ``optimal_inaccurate`` (its reduced tolerances) is accepted
+    mode (less conservative); ``coordinates``: ``"error"`` (default: ``[xhat; xbar - xhat; r]``, the same LMIs after a change
+    of coordinates, nearer block-triangular, since at ``rho = rho_f`` the error does not depend on the
+    estimate, :mod:`netsus.control.separation`; in these Clarabel solves the paper network at rho = 1) or
+    ``"estimate"`` (the module's ``xi``, where it does not). Clarabel's ``optimal_inaccurate`` (its reduced tolerances) is accepted
     only through the re-check, and reported in ``status``. Raises
     :class:`netsus.design.errors.InfeasibleError` when the LMIs are infeasible or the loop diverges,
     :class:`netsus.design.errors.SolverError` for any other status or a solver failure and
@@ -408,9 +421,26 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     modes, trans = mt
     n = lp.n
     sc = _scales(lp, mt, eps)
+    if coordinates not in COORDINATES:
+        raise ValueError(f"coordinates = {coordinates!r} is not allowed; use one of {COORDINATES}")
+    err = coordinates == "error"
+    head = np.concatenate([sc[n:2 * n], sc[2 * n:3 * n]]) if err else sc[:2 * n]
+    T2, T2i = np.eye(2 * n), np.eye(2 * n)              # xi_new = T2 xi_old on the first 2n coordinates
+    if err:
+        I, Z = np.eye(n), np.zeros((n, n))
+        T2, T2i = np.block([[Z, I], [I, -I]]), np.block([[I, I], [I, Z]])
 
     def D(mode):                                        # xi = D xi_scaled
-        return np.concatenate([sc[:2 * n], np.full(mode.m, sc[-1])])
+        return np.concatenate([head, np.full(mode.m, sc[-1])])
+
+    def change(M, state_rows: bool):
+        """``M`` (columns ``[xi_src; extra]``; rows the next state when ``state_rows``) in the chosen
+        coordinates: ``T M T^-1`` on the first 2n rows and columns."""
+        M = M.copy()
+        M[:, :2 * n] = M[:, :2 * n] @ T2i
+        if state_rows:
+            M[:2 * n, :] = T2 @ M[:2 * n, :]
+        return M
 
     if lyapunov not in LYAPUNOV:
         raise ValueError(f"lyapunov = {lyapunov!r} is not allowed; use one of {LYAPUNOV}")
@@ -432,10 +462,11 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     pas_ms = _setup(problem)[0].passive_ms[output]
     cn = max(pas_ms * ctrl.T - lp.noise_int, 1e-12 * pas_ms * ctrl.T)  # passive cost per tick: the unit of V
     Qs = {}                                             # the plant noise in each mode's scaled coordinates
+    Q2 = T2[:, :n] @ lp.Qd @ T2[:, :n].T                # the plant noise enters xbar
     for md in modes:
         Ds = D(md)
-        Qs[md] = (lp.Qd / Ds[:n, None]) / Ds[None, :n]
-        cons.append(t[md.phase] >= cp.trace(P[md][:n, :n] @ Qs[md]))
+        Qs[md] = (Q2 / Ds[:2 * n, None]) / Ds[None, :2 * n]
+        cons.append(t[md.phase] >= cp.trace(P[md][:2 * n, :2 * n] @ Qs[md]))
 
     def block(b, Ps, Pd, tau, g, backend):
         """``Pi - tau eps^2 y'y - F'F - A' P_s' A`` (module docstring) for CVXPY or numpy values."""
@@ -458,6 +489,8 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         for rs in vs:
             for rt in vertices_t:
                 A, F, y, extra, _u = tick_map(lp, tr, rs, rt)
+                if err:
+                    A, F, y = change(A, True), change(F, False), change(y, False)
                 ex = np.full(len(extra), sc[-1])
                 Dz = np.concatenate([Ds, ex])
                 As = (A * Dz[None, :]) / Dd[:, None]
@@ -513,7 +546,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     raise_on_failures(failures, "receiver certificate")
     tq = np.zeros(lp.N)
     for md in modes:
-        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:n, :n] @ Qs[md])))
+        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:2 * n, :2 * n] @ Qs[md])))
     ms = cn * (tq.sum() / lp.N + gv * Rs / lp.N) / ctrl.T + lp.noise_int / ctrl.T
     pas = math.sqrt(pas_ms)
     rms = math.sqrt(ms)
@@ -526,5 +559,5 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
                                ratio=rms / pas, claim=claim, modes=len(modes), transitions=len(trans),
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
-                               status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi], "lyapunov": lyapunov,
+                               status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi], "lyapunov": lyapunov, "coordinates": coordinates,
                                                               "silence": ctrl.silence})
