@@ -11,8 +11,9 @@ rho in [R, 1] (default R = 1) and, with ``--silence``, the relative trigger with
 JSON: the certificate (guaranteed RMS of the output over passive, for every FIFO delivery pattern) or
 the solver's error, the exact constant-delay loops for comparison and, without ``--silence``, the
 separation certificate at rho = rho_f (netsus.control.separation: exact, no LMI; a bound from the LMI
-is never below its worst case). Clarabel solves these LMIs
-seldom beyond a constant delay (docs/bound.md, section 9).
+is never below its worst case). Clarabel is fragile on these LMIs beyond a constant delay: in the
+default error coordinates it solves the fast and the paper network at rho = 1 for the bound's own
+receiver, and fails for a filter at rho_f = 0.8 (docs/bound.md, section 9).
 """
 import argparse
 import dataclasses

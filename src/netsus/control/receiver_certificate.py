@@ -515,7 +515,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                 problem_.solve(solver=solver, verbose=verbose, **kw)
         except cp.error.SolverError as err:
             raise SolverError(f"receiver certificate: the solver failed ({err}); no bound is proven for {where} "
-                              f"(Clarabel seldom solves these LMIs beyond a constant delay: docs/bound.md, section 9)") from err
+                              f"(Clarabel is fragile on these LMIs beyond a constant delay: docs/bound.md, section 9)") from err
         return str(problem_.status), time.perf_counter() - t0
 
     def check():
