@@ -156,7 +156,7 @@ def _cert(problem, ctrl, key, **kw):
 def _finite_horizon_gain(mdl, slots, rhos):
     """Exact worst-case gain over road velocities of length len(slots) ticks along ONE mode sequence, from rest:
     sigma_max of the block lower-triangular input-output matrix (independent of the LMI)."""
-    H, n, S, nl = len(slots), mdl.n, mdl.S, mdl.Lw.shape[0]
+    H, S, nl = len(slots), mdl.S, mdl.Lw.shape[0]
     mats = [mdl.mode_matrices(i % mdl.N, int(slots[i]), float(rhos[i])) for i in range(H)]
     G = np.zeros((H * nl, H * S))
     for m in range(H):                      # response to w at tick m

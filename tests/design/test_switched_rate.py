@@ -6,7 +6,6 @@ constant rho (lifted H-infinity), and the certificate's own claim -- the dissipa
 ``gamma_ref^2 T_s (V_{n+1} - V_n) + int_tick z'z <= gamma^2 T_s |w_n|^2`` -- along random admissible age walks
 with rho sequences inside the rate bound, computed in numpy from the returned ``P_a + rho P1_a``.
 """
-import math
 
 import numpy as np
 import pytest
