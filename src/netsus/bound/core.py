@@ -226,6 +226,7 @@ def _random_delay(problem: BoundProblem, model: AugmentedModel, tick: TickModel,
     out = {"delay_law": {"kind": "uniform", "independent_per_packet": True,
                          "delay_min": problem.delay_min, "delay_max": problem.delay_max},
            "mean_age_s": {}, "dual": {}}
+    fifo_wk = None                                      # the time-stamped controller's own solution
     for pattern, label in (("newest", "bound"), ("fifo", "achievable")):
         est = random_delay_estimator(problem, tick, pattern)
         out["mean_age_s"][label] = est.mean_age_ticks * problem.controller_period
@@ -233,6 +234,8 @@ def _random_delay(problem: BoundProblem, model: AugmentedModel, tick: TickModel,
         for key in objectives:
             sol = maximise_dual(tick, est, _OBJ[key], pm[_OBJ[key]], _budgets(problem, pm),
                                 lambda_force_min=LAMBDA_FORCE_MIN)
+            if pattern == "fifo" and key == "wk":
+                fifo_wk = (tick, est, sol)
             rec = _dual_record(key, sol, pm[_OBJ[key]], None, None)
             rec["pattern"] = pattern
             out["dual"].setdefault(key, {})[label] = rec
@@ -248,22 +251,23 @@ def _random_delay(problem: BoundProblem, model: AugmentedModel, tick: TickModel,
             out["bound"], out["improvement_pct"] = value, imp
         else:
             out["achievable"] = {"bound": value, "improvement_pct": imp}
-    if "wk" in objectives and problem.information == "output":
-        out["guaranteed"] = _guaranteed(problem)
+    if fifo_wk is not None and problem.information == "output":
+        out["guaranteed"] = _guaranteed(problem, fifo_wk)
     return out
 
 
-def _guaranteed(problem: BoundProblem) -> dict:
+def _guaranteed(problem: BoundProblem, solution: tuple) -> dict:
     """What the achievable figure's own controller (the time-stamped receiver with fixed gains, every
     sample sent, full effectiveness) guarantees for **every** FIFO delay pattern in the interval: its
     worst constant delay, exact by :mod:`netsus.control.separation`. RMS over passive per output and the
-    Wk improvement [%]; ``proven`` False with the reason when the loop is not stable."""
+    Wk improvement [%]; ``proven`` False with the reason when the loop is not stable. ``solution``: the
+    random-delay dual already solved for the "fifo" pattern and the Wk objective."""
     from ..control.separation import certify_separation
     from ..control.timestamped import TimeStampedLQG
     from ..design.errors import DesignError
 
     try:
-        cert = certify_separation(TimeStampedLQG.from_bound(problem, gain="stationary"), problem,
+        cert = certify_separation(TimeStampedLQG.from_bound(problem, gain="stationary", solution=solution), problem,
                                   outputs=("wk", "travel", "tyre"))
     except DesignError as err:
         return {"proven": False, "error": str(err)}

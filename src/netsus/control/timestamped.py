@@ -117,7 +117,8 @@ class TimeStampedLQG:
 
     @classmethod
     def from_bound(cls, problem, objective: str = "wk", gain: str = "time_varying",
-                   filter_effectiveness: float = 1.0, silence: float | None = None) -> "TimeStampedLQG":
+                   filter_effectiveness: float = 1.0, silence: float | None = None,
+                   solution: tuple | None = None) -> "TimeStampedLQG":
         """The controller of ``problem``'s random-delay achievable figure (a :class:`netsus.bound.BoundProblem`).
 
         ``objective`` "wk" or "rms": what the LQG minimises under the problem's budgets (the gain
@@ -126,8 +127,11 @@ class TimeStampedLQG:
         ``rho_f u``, :func:`netsus.bound.model.with_effectiveness`); 1 gives the bound's own
         controller, optimal at rho = 1 and not robust to a weaker actuator (``docs/bound.md``,
         section 7). ``silence``: use the samples an event trigger did not send (module docstring,
-        step 1b), with the deadline ``ceil(delay_max / T)`` ticks. Raises ``ValueError`` for
-        ``information = "state"`` (this receiver takes the accelerometer).
+        step 1b), with the deadline ``ceil(delay_max / T)`` ticks. ``solution``: the ``(tick,
+        estimator, DualSolution)`` of :func:`netsus.bound.core.random_delay_solution` for ``problem``,
+        ``objective`` and the pattern "fifo", when the caller has already solved it (the dual is not
+        solved again). Raises ``ValueError`` for ``information = "state"`` (this receiver takes the
+        accelerometer).
         """
         from .._validate import positive
         from ..bound.core import random_delay_solution
@@ -138,7 +142,7 @@ class TimeStampedLQG:
             raise ValueError(f"bound.information = {problem.information!r}: the time-stamped controller "
                              f"takes the accelerometer ('output') only")
         rho_f = positive("filter_effectiveness", filter_effectiveness, "(dimensionless)")
-        tick, est, sol = random_delay_solution(problem, objective, "fifo")
+        tick, est, sol = solution or random_delay_solution(problem, objective, "fifo")
         ftick = tick if rho_f == 1.0 else discretise(with_effectiveness(tick.model, rho_f), tick.T)
         kal = sample_kalman(ftick, problem.ticks_per_sample, 0, problem.sensor_noise_rms ** 2)
         Cy, Dy = measurement_matrices(ftick)
