@@ -49,7 +49,7 @@ def test_automaton_covers_every_fifo_schedule():
         mode = rc.Mode(0, ())
         for n in range(50 * N):
             new = silent[n // N] if n % N == 0 else None
-            k = sum(1 for a in arrive if a == n)
+            k = sum(1 for a in arrive if a == n)       # written out here: this test checks the automaton
             slots = mode.flags if new is None else (new,) + mode.flags
             tr = rc.Transition(mode, rc.Mode((n + 1) % N, slots[:len(slots) - k]), new, k)
             assert tr in allowed, tr
@@ -95,8 +95,7 @@ def test_switched_model_is_the_receiver():
     allowed = set(rc.automaton(N, d_min, d_max, True)[1])
     mode, xi, u_model = rc.Mode(0, ()), np.zeros(2 * lp.n), []
     for n in range(1000):
-        slots = mode.flags if news[n] is None else (news[n],) + mode.flags
-        tr = rc.Transition(mode, rc.Mode((n + 1) % N, slots[:len(slots) - ks[n]]), news[n], ks[n])
+        tr = rc.Transition.step(mode, news[n], ks[n], N)
         assert tr in allowed
         A, _, _, extra, urow = rc.tick_map(lp, tr, rho(n), rho(n))
         z = np.concatenate([xi, [es[n]] if "e" in extra else []])

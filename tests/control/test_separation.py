@@ -38,10 +38,7 @@ def pattern_transitions(N: int, delays) -> list:
     assert all(b >= a for a, b in zip(arrive, arrive[1:])), "the pattern is not FIFO"
     mode, trs = rc.Mode(0, ()), []
     for n in range(P * N * (reps + 1)):
-        new = False if n % N == 0 else None
-        k = arrive.count(n)
-        slots = mode.flags if new is None else (new,) + mode.flags
-        trs.append(rc.Transition(mode, rc.Mode((n + 1) % N, slots[:len(slots) - k]), new, k))
+        trs.append(rc.Transition.step(mode, False if n % N == 0 else None, arrive.count(n), N))
         mode = trs[-1].dst
     one = trs[-P * N:]
     assert one[0].src == one[-1].dst                     # a cycle of the switched system

@@ -98,6 +98,13 @@ class Transition:
     new: bool | None
     k: int
 
+    @classmethod
+    def step(cls, src: Mode, new: bool | None, k: int, N: int) -> "Transition":
+        """The tick out of ``src`` on which the sample taken (phase 0) has flag ``new`` and the oldest
+        ``k`` samples in flight are processed (``N`` ticks per sample)."""
+        slots = src.flags if new is None else (new,) + src.flags
+        return cls(src, Mode((src.phase + 1) % N, slots[:len(slots) - k]), new, k)
+
 
 def automaton(N: int, d_min: int, d_max: int, silence: bool) -> tuple[list[Mode], list[Transition]]:
     """The modes reachable from an empty channel and the transitions between them.
@@ -116,15 +123,14 @@ def automaton(N: int, d_min: int, d_max: int, silence: bool) -> tuple[list[Mode]
         s = todo.pop()
         news = ((False, True) if silence else (False,)) if s.phase == 0 else (None,)
         for new in news:
-            slots = s.flags if new is None else (new,) + s.flags
-            m = len(slots)
+            m = s.m + (new is not None)
             for k in range(m + 1):
                 if k and s.phase + (m - k) * N < d_min:
                     continue                              # the newest one processed is too young
                 if m - k and s.phase + (m - k - 1) * N >= d_max:
                     continue                              # the oldest left is at its deadline
-                dst = Mode((s.phase + 1) % N, slots[:m - k])
-                trans.append(Transition(s, dst, new, k))
+                trans.append(Transition.step(s, new, k, N))
+                dst = trans[-1].dst
                 if dst not in modes:
                     modes[dst] = None
                     todo.append(dst)
