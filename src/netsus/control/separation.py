@@ -136,16 +136,15 @@ class SeparationCertificate:
         return d
 
 
-def _model_mismatch(ctrl, problem) -> float:
-    """The largest relative difference between the receiver's matrices and those of ``problem`` at
-    the receiver's own ``rho_f`` (its filter model, accelerometer and stationary Kalman gain)."""
-    from ..bound.core import _setup
+def _model_mismatch(ctrl, problem, model, tick) -> float:
+    """The largest relative difference between the receiver's matrices and those of ``problem`` (its
+    ``model`` and ``tick`` model) at the receiver's own ``rho_f`` (its filter model, accelerometer and
+    stationary Kalman gain)."""
     from ..bound.lqg import measurement_matrices, sample_kalman
     from ..bound.model import discretise, with_effectiveness
 
-    model, tick = _setup(problem)
     rho_f = float(ctrl.info.get("filter_effectiveness", 1.0))
-    ft = discretise(with_effectiveness(model, rho_f), tick.T)
+    ft = tick if rho_f == 1.0 else discretise(with_effectiveness(model, rho_f), tick.T)
     kal = sample_kalman(ft, problem.ticks_per_sample, 0, problem.sensor_noise_rms ** 2)
     Cy, Dy = measurement_matrices(ft)
     pairs = [(ctrl.Phi, ft.Phi), (ctrl.Gamma, ft.Gamma[:, 0]), (ctrl.Qd, ft.Qd), (ctrl.Cy, Cy[0]),
@@ -187,7 +186,8 @@ def certify_separation(ctrl, problem, outputs=("wk", "travel", "tyre", "force"))
         raise ValueError(f"the controller (T = {ctrl.T:g} s, N = {ctrl.N}) does not match the problem "
                          f"(T = {1.0 / problem.controller_rate:g} s, N = {problem.ticks_per_sample}, "
                          f"information {problem.information!r})")
-    mismatch = _model_mismatch(ctrl, problem)
+    model, tick = _setup(problem)
+    mismatch = _model_mismatch(ctrl, problem, model, tick)
     if mismatch > 1e-9:
         raise ValueError(f"the receiver's model, accelerometer or Kalman gain differs from the problem's "
                          f"at its own rho_f by {mismatch:.3g} (relative; at most 1e-9 allowed): the "
@@ -206,7 +206,7 @@ def certify_separation(ctrl, problem, outputs=("wk", "travel", "tyre", "force"))
                               f"for an accurate mean square (spectral radius of Phi - Gamma_f L {rad_ctrl:.6g}, of "
                               f"the sample-rate filter error {rad_filt:.6g}; failing constant delays {unstable} "
                               f"ticks); nothing is proven")
-    pas = _setup(problem)[0].passive_ms
+    pas = model.passive_ms
     rows, worst = [], {}
     for d in ds:
         ms = table[(d, rho)]
