@@ -59,9 +59,8 @@ the exact mean square and Clarabel solves it. With a delay interval it is fragil
 (``NumericalError``, or a point that fails the re-check by about 1e-5; on the paper network the objective
 grows without settling); in the error coordinates (default) it also solves the paper network's
 bound-own receiver at rho = 1, still fails for a filter at rho_f = 0.8, and finds no decrease for rho
-switching in [0.2, 1]. The error
-says so. At ``rho = rho_f`` with every sample sent the exact worst case is known
-without an LMI (:mod:`netsus.control.separation`), and this bound is never below it.
+switching in [0.2, 1]. The error says so. At ``rho = rho_f`` with every sample sent the exact worst
+case is known without an LMI (:mod:`netsus.control.separation`), and this bound is never below it.
 """
 from __future__ import annotations
 
@@ -367,8 +366,9 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
         from ..design.errors import InfeasibleError
         raise InfeasibleError("receiver certificate: the loop diverges on a random delay pattern at rho = 1; "
                               "it is not stable, so nothing can be certified")
-    for blk in (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n)):         # no coordinate below 1 % of its block's largest:
-        sc[blk] = np.maximum(sc[blk], 1e-2 * sc[blk].max())  # a tiny one would blow up the scaled A
+    # no coordinate below 1 % of its block's largest: a tiny one would blow up the scaled A
+    for blk in (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n)):
+        sc[blk] = np.maximum(sc[blk], 1e-2 * sc[blk].max())
     return np.where(sc > 0, sc, 1.0)
 
 
@@ -397,11 +397,12 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ``V' <= V - cost - margin |xi|^2`` the LMIs ask for (scaled coordinates, V in units of the
     passive cost per tick; the re-check proves half of it, absorbing the solver's round-off); ``lyapunov``: ``"phase"`` one matrix per tick phase (a mode with fewer samples
     in flight uses its leading block: fewer variables, the solve is far cheaper) or ``"mode"`` one per
-    mode (less conservative); ``coordinates``: ``"error"`` (default: ``[xhat; xbar - xhat; r]``, the same LMIs after a change
-    of coordinates, nearer block-triangular, since at ``rho = rho_f`` the error does not depend on the
-    estimate, :mod:`netsus.control.separation`; in these Clarabel solves the paper network at rho = 1) or
-    ``"estimate"`` (the module's ``xi``, where it does not). Clarabel's ``optimal_inaccurate`` (its reduced tolerances) is accepted
-    only through the re-check, and reported in ``status``. Raises
+    mode (less conservative); ``coordinates``: ``"error"`` (default: ``[xhat; xbar - xhat; r]``, the
+    same LMIs after a change of coordinates, nearer block-triangular, since at ``rho = rho_f`` the error
+    does not depend on the estimate, :mod:`netsus.control.separation`; in these Clarabel solves the
+    paper network at rho = 1) or ``"estimate"`` (the module's ``xi``, where it does not). Clarabel's
+    ``optimal_inaccurate`` (its reduced tolerances) is accepted only through the re-check, and reported
+    in ``status``. Raises
     :class:`netsus.design.errors.InfeasibleError` when the LMIs are infeasible or the loop diverges,
     :class:`netsus.design.errors.SolverError` for any other status or a solver failure and
     :class:`netsus.design.errors.RecheckError` when the point fails the re-check.
@@ -565,5 +566,6 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
                                ratio=rms / pas, claim=claim, modes=len(modes), transitions=len(trans),
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
-                               status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi], "lyapunov": lyapunov, "coordinates": coordinates,
-                                                              "silence": ctrl.silence})
+                               status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi],
+                                                    "lyapunov": lyapunov, "coordinates": coordinates,
+                                                    "silence": ctrl.silence})
