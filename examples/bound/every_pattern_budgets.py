@@ -36,7 +36,12 @@ model, tick = _setup(bp)
 pm = model.passive_ms
 budgets = _budgets(bp, pm)
 ctrl0 = TimeStampedLQG.from_bound(bp, gain="stationary")
-grid = [float(v) for v in a.grid.split(",")]
+try:
+    grid = [float(v) for v in a.grid.split(",")]
+except ValueError:
+    ap.error(f"--grid {a.grid!r}: a comma-separated list of multipliers (numbers >= 0)")
+if not grid or any(not (v >= 0.0) for v in grid):
+    ap.error(f"--grid {a.grid!r}: every multiplier must be a number >= 0 (dimensionless)")
 t0 = time.perf_counter()
 rows = []
 for lt in grid:
