@@ -3,7 +3,8 @@
 python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter-effectiveness RHO_F]
                                              [--budget-travel X] [--budget-tyre X] [--silence EPS]
                                              [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
-                                             [--coordinates error|estimate]
+                                             [--coordinates error|estimate] [--force-scale F0]
+                                             [--pieces K]
 
 Builds ``TimeStampedLQG.from_bound(..., gain="stationary")`` (the design budgets given here replace the
 problem's for the controller only) and runs ``certify_receiver`` over the problem's delay interval,
@@ -13,7 +14,10 @@ the solver's error, the exact constant-delay loops for comparison and, without `
 separation certificate at rho = rho_f (netsus.control.separation: exact, no LMI; a bound from the LMI
 is never below its worst case). Clarabel is fragile on these LMIs beyond a constant delay: in the
 default error coordinates it solves the fast and the paper network at rho = 1 for the bound's own
-receiver, and fails for a filter at rho_f = 0.8 (docs/bound.md, section 9).
+receiver, and fails for a filter at rho_f = 0.8 (rightly: that receiver is unstable at a constant 15 ms
+delay and rho = 1). ``--force-scale F0`` [N] builds the robust variant (TimeStampedLQG.from_bound);
+``--pieces K`` proves rho in [R, 1] in K equal pieces (certify_receiver_pieces: every constant rho,
+not a rho that moves from piece to piece; docs/bound.md, section 9b).
 """
 import argparse
 import dataclasses
@@ -21,7 +25,7 @@ import json
 import time
 
 from netsus.bound import load_problem
-from netsus.control.receiver_certificate import certify_receiver
+from netsus.control.receiver_certificate import certify_receiver_pieces
 from netsus.control.separation import certify_separation
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check
 from netsus.design.errors import DesignError
@@ -36,24 +40,30 @@ ap.add_argument("--silence", type=float, default=None)
 ap.add_argument("--lyapunov", default="phase")
 ap.add_argument("--output", default="wk")
 ap.add_argument("--coordinates", default="error", help="error ([xhat; xbar - xhat; r], default) or estimate")
+ap.add_argument("--force-scale", type=float, default=None, help="robust variant: extra LQR weight 1/F0^2 [N]")
+ap.add_argument("--pieces", type=int, default=1, help="prove rho in [R, 1] in K equal pieces (constant rho)")
 a = ap.parse_args()
 
 bp = load_problem(a.problem)
 design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_travel,
                              budget_tyre=a.budget_tyre or bp.budget_tyre)
 ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=a.filter_effectiveness,
-                                 silence=a.silence)
+                                 silence=a.silence, force_scale=a.force_scale)
 t0 = time.perf_counter()
 out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence": a.silence,
+                      "force_scale_N": a.force_scale,
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}}}
 try:
-    out["certificate"] = certify_receiver(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
-                                          lyapunov=a.lyapunov, coordinates=a.coordinates).to_dict()
+    out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
+                                                 pieces=a.pieces, lyapunov=a.lyapunov,
+                                                 coordinates=a.coordinates).to_dict()
 except DesignError as err:
     out["certificate"] = {"proven": False, "error": str(err)}
 if a.silence is None:
     out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
-rhos = sorted({a.rho_min, 1.0})
-out["constant_delay"] = constant_delay_check(ctrl, bp, rhos=tuple(rhos))
+rows = constant_delay_check(ctrl, bp)
+out["constant_delay"] = {"all_stable": all(r["stable"] for r in rows),
+                         "worst_wk_improvement_pct": min(r.get("wk_improvement_pct", -float("inf")) for r in rows),
+                         "rows": rows}
 out["elapsed_s"] = time.perf_counter() - t0
 print(json.dumps(out, indent=1, default=float))

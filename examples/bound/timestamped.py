@@ -2,18 +2,20 @@
 
 python examples/bound/timestamped.py BOUND.toml [--filter-effectiveness RHO_F] [--gain time_varying|stationary]
                                                 [--budget-travel X] [--budget-tyre X] [--duration S]
-                                                [--silence EPS] [--road-seed N] [--network-seed N] [--online]
+                                                [--silence EPS] [--force-scale F0] [--road-seed N]
+                                                [--network-seed N] [--online]
 
 Prints JSON (a run whose suspension travel passes 1 m or overflows is reported as ``diverged``): the bound (random-delay limit and its achievable figure),
 with ``--gain stationary`` and no ``--silence`` the separation certificate (netsus.control.separation: the
 exact worst case over every FIFO delay pattern at rho = rho_f, and the exact figure for uniform delays), the exact constant-delay
-closed loops over the delay interval and rho in {1, 0.8, 0.6, 0.4, 0.2} (stable? Wk improvement,
+closed loops at every tick of the delay interval and rho from 0.2 to 1 in steps of 0.1 (stable? Wk improvement,
 RMS travel and tyre load over passive), and simulations (ISO 8608 class B at 20 m/s, delays
 uniform on [tau_m, tau_M], seeds 11 / 4 unless given, the integral trigger of Section II-C and periodic
 transmission) at rho = 1, rho(t) = 0.6 + 0.3 sin(0.2 t) and rho = 0.2, against passive (``--online``: also with
 the online effectiveness estimate of netsus.estimation, the force divided by it). The
 budgets given here replace the problem's for the controller's design only; the report is always
-against passive (budget 1).
+against passive (budget 1). ``--force-scale F0`` [N]: the robust variant, its LQR gain with an extra
+``1 / F0^2`` weight on the force (TimeStampedLQG.from_bound; docs/bound.md, section 9b).
 """
 import argparse
 import dataclasses
@@ -38,6 +40,8 @@ ap.add_argument("--gain", default="time_varying",
                 help="time_varying (Kalman gain per packet) or stationary (fixed gains: a switched linear receiver)")
 ap.add_argument("--budget-travel", type=float, default=None)
 ap.add_argument("--budget-tyre", type=float, default=None)
+ap.add_argument("--force-scale", type=float, default=None,
+                help="robust variant: extra LQR weight 1/F0^2 on the force [N] (default: none)")
 ap.add_argument("--duration", type=float, default=120.0)
 ap.add_argument("--silence", type=float, default=None,
                 help="use unsent samples as y_ref +- SILENCE |y_ref| (e.g. the trigger's epsilon)")
@@ -52,9 +56,10 @@ design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_trav
                              budget_tyre=a.budget_tyre or bp.budget_tyre)
 t0 = time.perf_counter()
 ctrl = TimeStampedLQG.from_bound(design, gain=a.gain, filter_effectiveness=a.filter_effectiveness,
-                                 silence=a.silence)
+                                 silence=a.silence, force_scale=a.force_scale)
 limit = bound(bp).to_dict()["random_delay"]
 out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "gain": a.gain, "silence": a.silence,
+                      "force_scale_N": a.force_scale,
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}},
        "random_delay_limit_wk_pct": limit["improvement_pct"]["wk"],
        "achievable_wk_pct": limit["achievable"]["improvement_pct"]["wk"]}

@@ -171,6 +171,29 @@ def test_interval_certificate_bounds_every_simulated_pattern():
                                                            seed=5)[2], rel=0.1)
 
 
+def test_piecewise_certificate_covers_every_constant_rho():
+    # one LMI per piece of [0.8, 1] (a filter at rho_f = 0.9, so rho != rho_f in both): the bound must
+    # hold at every constant rho of the range (exact constant-delay loops, a periodic Lyapunov equation:
+    # an independent computation), and it is the largest of the pieces' own bounds
+    problem = dataclasses.replace(SMALL, delay_max=SMALL.delay_min)
+    ctrl = TimeStampedLQG.from_bound(problem, gain="stationary", filter_effectiveness=0.9)
+    try:
+        cert = rc.certify_receiver_pieces(ctrl, problem, rho_range=(0.8, 1.0), pieces=2)
+    except DesignError as err:                      # the solver's known fragility, not a wrong bound
+        pytest.xfail(f"Clarabel did not solve a piece here: {err}")
+    assert cert.proven and cert.info["fault"] == "constant" and len(cert.info["pieces"]) == 2
+    assert [p["rho_range"] for p in cert.info["pieces"]] == [[0.8, 0.9], [0.9, 1.0]]
+    assert cert.ratio == max(p["ratio"] for p in cert.info["pieces"])
+    assert "every constant rho in [0.8, 1]" in cert.claim
+    exact = [1.0 - r["wk_improvement_pct"] / 100.0
+             for r in constant_delay_check(ctrl, problem, rhos=np.linspace(0.8, 1.0, 9), delays=[problem.delay_min])]
+    assert cert.ratio >= max(exact) * (1 - 1e-6)
+    with pytest.raises(ValueError, match="pieces"):
+        rc.certify_receiver_pieces(ctrl, problem, pieces=0)
+    with pytest.raises(ValueError, match="rho_range"):
+        rc.certify_receiver_pieces(ctrl, problem, rho_range=(1.0, 0.5))
+
+
 def test_unstable_loop_is_refused():
     ctrl = TimeStampedLQG.from_bound(SMALL, gain="stationary", filter_effectiveness=0.8)
     wild = dataclasses.replace(ctrl, L=40.0 * ctrl.L)

@@ -19,7 +19,7 @@ from netsus.bound import BoundProblem
 from netsus.bound.lqg import build_controller, sample_kalman
 from netsus.bound.model import discretise, with_effectiveness
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, simulate_timestamped
-from netsus.network import Network, PeriodicTrigger, UniformDelay
+from netsus.network import ConstantDelay, Network, PeriodicTrigger, UniformDelay
 from netsus.road import ProfileRoad
 from netsus.sim import simulate
 from netsus.sim.reference import Packet
@@ -138,13 +138,59 @@ def test_simulated_ride_agrees_with_the_achievable_figure(paper_ctrl):
 
 def test_constant_delay_check_finds_the_weak_actuator_instability(paper_ctrl):
     # the bound's own controller (rho_f = 1) loses stability at a weak actuator and the shortest delay
-    # (its filter inverts the force's direct term in the accelerometer); rho_f = 0.8 keeps every loop
+    # (its filter inverts the force's direct term in the accelerometer)
     rows = constant_delay_check(paper_ctrl, PAPER, rhos=(1.0, 0.2), delays=(0.01, 0.05))
     by = {(r["delay_ticks"], r["rho"]): r for r in rows}
     assert by[(4, 1.0)]["stable"] and not by[(4, 0.2)]["stable"]
+
+
+def test_rho_f_08_receiver_is_unstable_at_15_ms_and_full_effectiveness():
+    # A filter that assumes rho_f = 0.8 keeps every loop at 10, 30 and 50 ms stable and better than
+    # passive, yet the default grid (every tick) finds the loop at 6 ticks (15 ms) and rho = 1 unstable;
+    # the production receiver in the simulator, on a flat road from an initial sprung-mass offset,
+    # diverges there and settles one tick later and at rho = 0.8 (an independent check).
     robust = TimeStampedLQG.from_bound(PAPER, gain="stationary", filter_effectiveness=0.8)
-    rows = constant_delay_check(robust, PAPER, rhos=(1.0, 0.6, 0.2), delays=(0.01, 0.03, 0.05))
-    assert all(r["stable"] and r["wk_improvement_pct"] > 0 for r in rows)
+    sparse = constant_delay_check(robust, PAPER, rhos=(1.0, 0.6, 0.2), delays=(0.01, 0.03, 0.05))
+    assert all(r["stable"] and r["wk_improvement_pct"] > 0 for r in sparse)
+    by = {(r["delay_ticks"], r["rho"]): r for r in constant_delay_check(robust, PAPER)}
+    assert len(by) == 17 * 9
+    assert not by[(6, 1.0)]["stable"] and by[(6, 0.8)]["stable"] and by[(7, 1.0)]["stable"]
+    flat = ProfileRoad(t=[0.0, 10.0], z=[0.0, 0.0])
+    x0 = np.zeros(4)
+    x0[0] = 0.01                                    # 10 mm of suspension travel
+    peak = {}
+    for tau, rho in ((0.014, 1.0), (0.014, 0.8), (0.0165, 1.0)):   # 6, 6 and 7 ticks of 2.5 ms
+        net = Network(sample_period=PAPER.sample_period, delay=ConstantDelay(tau), seed=1)
+        with np.errstate(over="ignore", invalid="ignore"):
+            try:
+                run = simulate_timestamped(robust, PAPER.vehicle(), flat, 10.0, network=net,
+                                           trigger=PeriodicTrigger(), fault=rho, x0=x0).result
+                x = np.abs(run.x[:, 0])
+                peak[(tau, rho)] = float(x[-x.size // 5:].max())      # the last 2 s
+            except ValueError as err:                                  # the force overflowed
+                assert "must be finite" in str(err)
+                peak[(tau, rho)] = math.inf
+    assert peak[(0.014, 1.0)] > 1.0
+    assert peak[(0.014, 0.8)] < 1e-3 and peak[(0.0165, 1.0)] < 1e-3
+
+
+def test_force_scale_gives_a_gentler_receiver_whose_figure_is_exact(paper_ctrl):
+    # the robust variant's info["attained_ms"] (the random-delay formula of netsus.bound.ages on its
+    # gain) equals the separation certificate's exact figure for uniform delays (the FIFO delay chain's
+    # stationary law and the constant-delay loops: a different derivation); the force penalty lowers
+    # the RMS force, and the receiver is stable at every constant delay and rho on the default grid
+    from netsus.control.separation import certify_separation
+
+    gentle = TimeStampedLQG.from_bound(PAPER, gain="stationary", force_scale=600.0)
+    assert gentle.info["force_scale"] == 600.0
+    uniform = certify_separation(gentle, PAPER).uniform
+    for o in ("wk", "travel", "tyre"):
+        assert uniform[o]["rms"] == pytest.approx(math.sqrt(gentle.info["attained_ms"][o]), rel=1e-5), o
+    assert gentle.info["attained_ms"]["force"] < 0.5 * paper_ctrl.info["attained_ms"]["force"]
+    robust = TimeStampedLQG.from_bound(PAPER, gain="stationary", filter_effectiveness=0.6, force_scale=600.0)
+    assert all(r["stable"] and r["wk_improvement_pct"] > 0 for r in constant_delay_check(robust, PAPER))
+    with pytest.raises(ValueError, match="force_scale"):
+        TimeStampedLQG.from_bound(PAPER, force_scale=-1.0)
 
 
 def test_bad_input_is_refused(paper_ctrl):

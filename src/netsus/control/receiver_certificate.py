@@ -58,8 +58,12 @@ the exact mean square and Clarabel solves it. With a delay interval it is fragil
 ``[xbar; xhat; r]`` it solves a 2-3 tick case and the fast network at rho = 1 and stalls on most others
 (``NumericalError``, or a point that fails the re-check by about 1e-5; on the paper network the objective
 grows without settling); in the error coordinates (default) it also solves the paper network's
-bound-own receiver at rho = 1, still fails for a filter at rho_f = 0.8, and finds no decrease for rho
-switching in [0.2, 1]. The error says so. At ``rho = rho_f`` with every sample sent the exact worst
+bound-own receiver at rho = 1, still fails for a filter at rho_f = 0.8 (rightly: that receiver is
+unstable at a constant 15 ms delay and rho = 1, :func:`netsus.control.timestamped.constant_delay_check`),
+and finds no decrease for rho switching in [0.2, 1]. The error says so. For a constant fault,
+:func:`certify_receiver_pieces` proves the range piece by piece, which Clarabel does solve for a receiver
+that is stable at every constant delay (``force_scale`` of :meth:`TimeStampedLQG.from_bound
+<netsus.control.timestamped.TimeStampedLQG.from_bound>`). At ``rho = rho_f`` with every sample sent the exact worst
 case is known without an LMI (:mod:`netsus.control.separation`), and this bound is never below it.
 """
 from __future__ import annotations
@@ -71,6 +75,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
+           "certify_receiver_pieces",
            "simulate_switched", "noise_factor", "tick_map"]
 
 
@@ -569,3 +574,52 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                                status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi],
                                                     "lyapunov": lyapunov, "coordinates": coordinates,
                                                     "silence": ctrl.silence})
+
+
+def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 4,
+                            **kwargs) -> ReceiverCertificate:
+    """Prove a bound for every *constant* effectiveness in ``rho_range``, one LMI per piece.
+
+    ``rho_range`` [dimensionless] is cut into ``pieces`` equal intervals ``[a_i, b_i]``, and
+    :func:`certify_receiver` (``kwargs``: ``margin``, ``lyapunov``, ``solver``, ``coordinates``) proves
+    each one with its own Lyapunov matrices. A constant rho lies in some piece, whose certificate
+    covers every rho path in ``[a_i, b_i]`` (a constant one included): so every constant rho in the
+    range, and every path that stays inside one piece, is exponentially stable for every FIFO delay
+    pattern, with the RMS of ``output`` at most the largest of the pieces' bounds. A path that crosses
+    from one piece to another is not covered (the pieces share no Lyapunov function). One piece is
+    :func:`certify_receiver` itself. The pieces' own certificates are in ``info["pieces"]``. Raises what
+    :func:`certify_receiver` raises for the first piece that fails, naming the piece.
+    """
+    from ..design.errors import DesignError
+
+    if isinstance(pieces, bool) or not isinstance(pieces, (int, np.integer)) or not (1 <= pieces <= 64):
+        raise ValueError(f"pieces = {pieces!r} must be an integer in [1, 64] (equal pieces of rho_range)")
+    lo, hi = (float(v) for v in rho_range)
+    if not (0.0 < lo <= hi):
+        raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
+    edges = np.linspace(lo, hi, int(pieces) + 1)
+    certs = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        try:
+            certs.append(certify_receiver(ctrl, problem, output, rho_range=(float(a), float(b)), **kwargs))
+        except DesignError as err:
+            raise type(err)(f"piece rho in [{a:g}, {b:g}] of {pieces}: {err}") from err
+    worst = max(certs, key=lambda c: c.ratio)
+    if pieces == 1:
+        return worst
+    trig = ("the relative trigger with epsilon " f"{ctrl.silence:g} (unsent samples used as y_ref)"
+            if ctrl.silence is not None else "periodic transmission")
+    claim = (f"for every FIFO delay pattern in [{problem.delay_min:g}, {problem.delay_max:g}] s, every "
+             f"constant rho in [{lo:g}, {hi:g}] (and every rho path inside one of {pieces} equal pieces), "
+             f"and {trig}: exponentially stable, and the RMS of {output} is at most {worst.rms_bound:.6g} "
+             f"({worst.ratio:.4f} x passive)")
+    statuses = sorted({c.status for c in certs})
+    return ReceiverCertificate(
+        proven=all(c.proven for c in certs), output=output, ms_bound=worst.ms_bound, rms_bound=worst.rms_bound,
+        passive_rms=worst.passive_rms, ratio=worst.ratio, claim=claim, modes=worst.modes,
+        transitions=worst.transitions, lmis=sum(c.lmis for c in certs),
+        min_margin=min(c.min_margin for c in certs), solve_s=sum(c.solve_s for c in certs),
+        status="/".join(statuses),
+        info={**{k: v for k, v in worst.info.items() if k != "rho_range"}, "rho_range": [lo, hi],
+              "fault": "constant", "pieces": [dict(rho_range=c.info["rho_range"], ratio=c.ratio,
+                                                   status=c.status, solve_s=c.solve_s) for c in certs]})

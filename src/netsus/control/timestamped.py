@@ -59,11 +59,13 @@ import numpy as np
 
 from ..estimation.loop import checked_estimate, describe_estimator
 
-__all__ = ["TimeStampedLQG", "TimeStampedNode", "GAINS", "simulate_timestamped", "constant_delay_check",
-           "constant_delay_mean_squares"]
+__all__ = ["TimeStampedLQG", "TimeStampedNode", "GAINS", "CHECK_RHOS", "simulate_timestamped",
+           "constant_delay_check", "constant_delay_mean_squares"]
 
 #: Kalman gains of the time-stamped controller
 GAINS = ("time_varying", "stationary")
+#: effectiveness values [dimensionless] :func:`constant_delay_check` visits by default
+CHECK_RHOS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,7 @@ class TimeStampedLQG:
     @classmethod
     def from_bound(cls, problem, objective: str = "wk", gain: str = "time_varying",
                    filter_effectiveness: float = 1.0, silence: float | None = None,
-                   solution: tuple | None = None) -> "TimeStampedLQG":
+                   solution: tuple | None = None, force_scale: float | None = None) -> "TimeStampedLQG":
         """The controller of ``problem``'s random-delay achievable figure (a :class:`netsus.bound.BoundProblem`).
 
         ``objective`` "wk" or "rms": what the LQG minimises under the problem's budgets (the gain
@@ -130,8 +132,15 @@ class TimeStampedLQG:
         step 1b), with the deadline ``ceil(delay_max / T)`` ticks. ``solution``: the ``(tick,
         estimator, DualSolution)`` of :func:`netsus.bound.core.random_delay_solution` for ``problem``,
         ``objective`` and the pattern "fifo", when the caller has already solved it (the dual is not
-        solved again). Raises ``ValueError`` for ``information = "state"`` (this receiver takes the
-        accelerometer).
+        solved again). ``force_scale`` F0 [N] (optional): a robust variant whose LQR weights are the
+        dual's plus ``1 / F0^2`` on the force's mean square, in the dual's normalised cost (passive
+        objective = 1), so that an RMS force of F0 costs as much as the passive objective. A gentler
+        gain keeps the loop stable where the filter's force model is wrong (rho != rho_f; the
+        paper network's receiver loses stability at 15 ms without it: ``docs/bound.md``, section 7);
+        the budgets then hold only approximately, and ``info["attained_ms"]`` is the new gain's
+        random-delay figure at rho = 1 (:func:`netsus.bound.lqg.separation_mean_squares` on the
+        bound's own filter). Raises ``ValueError`` for ``information = "state"`` (this receiver
+        takes the accelerometer) or a ``force_scale`` that is not a positive number.
         """
         from .._validate import positive
         from ..bound.core import random_delay_solution
@@ -143,6 +152,18 @@ class TimeStampedLQG:
                              f"takes the accelerometer ('output') only")
         rho_f = positive("filter_effectiveness", filter_effectiveness, "(dimensionless)")
         tick, est, sol = solution or random_delay_solution(problem, objective, "fifo")
+        L, attained = sol.L[0].copy(), sol.ms
+        if force_scale is not None:
+            from ..bound.dual import _constraints, _weights
+            from ..bound.lqg import lqr_gain, separation_mean_squares
+            from ..bound.model import OUTPUTS
+
+            F0 = positive("force_scale", force_scale, "N")
+            lam = np.array([sol.lam[c] for c in _constraints(objective, sol.budgets_ms)])
+            w = _weights(objective, lam, tick.model.passive_ms[objective], sol.budgets_ms)
+            w[OUTPUTS.index("force")] += 1.0 / F0 ** 2
+            L = lqr_gain(tick, w)[0].copy()
+            attained = dict(zip(OUTPUTS, (float(v) for v in separation_mean_squares(tick, est, L[None, :]))))
         ftick = tick if rho_f == 1.0 else discretise(with_effectiveness(tick.model, rho_f), tick.T)
         kal = sample_kalman(ftick, problem.ticks_per_sample, 0, problem.sensor_noise_rms ** 2)
         Cy, Dy = measurement_matrices(ftick)
@@ -153,12 +174,12 @@ class TimeStampedLQG:
             PC = kal.P_prior @ Cy[0]
             K_sil = PC / (float(Cy[0] @ PC) + var)
         return cls(T=tick.T, N=problem.ticks_per_sample, Phi=ftick.Phi, Gamma=ftick.Gamma[:, 0].copy(),
-                   Qd=ftick.Qd, Cy=Cy[0].copy(), Dy=Dy[0].copy(), R=float(kal.R[0, 0]), L=sol.L[0].copy(),
+                   Qd=ftick.Qd, Cy=Cy[0].copy(), Dy=Dy[0].copy(), R=float(kal.R[0, 0]), L=L,
                    P_prior=kal.P_prior, K=kal.K[:, 0].copy(), gain=gain, silence=silence,
                    deadline_ticks=problem.delay_ticks(problem.delay_max), K_silence=K_sil,
                    info={"objective": objective, "pattern": "fifo", "filter_effectiveness": rho_f,
-                         "silence": silence,
-                         "lambda": sol.lam, "dual_converged": sol.converged, "attained_ms": sol.ms,
+                         "silence": silence, "force_scale": force_scale,
+                         "lambda": sol.lam, "dual_converged": sol.converged, "attained_ms": attained,
                          "mean_age_s": est.mean_age_ticks * tick.T})
 
     def node(self, estimator=None) -> "TimeStampedNode":
@@ -335,13 +356,16 @@ def constant_delay_mean_squares(ctrl: TimeStampedLQG, problem, delay_ticks, rhos
     return out
 
 
-def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=(1.0, 0.8, 0.6, 0.4, 0.2), delays=None) -> list[dict]:
+def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=CHECK_RHOS, delays=None) -> list[dict]:
     """Exact closed loops of ``ctrl`` (stationary gain) at constant delays and constant effectiveness.
 
-    :func:`constant_delay_mean_squares` at ``delays`` [s] (default: five points over
-    ``[delay_min, delay_max]``), each taken as ``ceil(tau / T)`` ticks. Returns one row per (delay,
-    rho): ``delay_ticks``, ``rho``, ``stable`` and, when stable, ``wk_improvement_pct``,
-    ``travel_ratio``, ``tyre_ratio`` (RMS over passive). At ``rho = rho_f`` the worst of all delays is
+    :func:`constant_delay_mean_squares` at ``delays`` [s] (default: every controller tick in
+    ``[delay_min, delay_max]``), each taken as ``ceil(tau / T)`` ticks, and at ``rhos`` (default
+    :data:`CHECK_RHOS`, 0.2 to 1 in steps of 0.1). A sparser grid can miss an unstable loop: the
+    paper network's receiver with ``rho_f = 0.8`` is stable at 10, 20, 30, 40 and 50 ms and unstable
+    at 15 ms and rho = 1 (``tests/control/test_timestamped.py`` confirms it in simulation). Returns
+    one row per (delay, rho): ``delay_ticks``, ``rho``, ``stable`` and, when stable,
+    ``wk_improvement_pct``, ``travel_ratio``, ``tyre_ratio`` (RMS over passive). At ``rho = rho_f`` the worst of all delays is
     the worst case over every FIFO delay pattern (:mod:`netsus.control.separation`); at another rho it is
     a necessary check, not a proof: a random delay or a time-varying rho switches between these loops,
     and switching can destabilise loops that are each stable.
@@ -351,8 +375,9 @@ def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=(1.0, 0.8, 0.6, 0.4
 
     pm = _setup(problem)[0].passive_ms
     if delays is None:
-        delays = np.linspace(problem.delay_min, problem.delay_max, 5)
-    ds = sorted({problem.delay_ticks(float(d)) for d in delays})
+        ds = list(range(problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max) + 1))
+    else:
+        ds = sorted({problem.delay_ticks(float(d)) for d in delays})
     table = constant_delay_mean_squares(ctrl, problem, ds, rhos)
     rows = []
     for d in ds:
