@@ -17,7 +17,7 @@ default error coordinates it solves the fast and the paper network at rho = 1 fo
 receiver, and fails for a filter at rho_f = 0.8 (rightly: that receiver is unstable at a constant 15 ms
 delay and rho = 1). ``--force-scale F0`` [N] builds the robust variant (TimeStampedLQG.from_bound);
 ``--pieces K`` proves rho in [R, 1] in K equal pieces (certify_receiver_pieces: every constant rho,
-not a rho that moves from piece to piece; docs/bound.md, section 9b).
+not a rho that moves from piece to piece; docs/bound.md, section 10).
 """
 import argparse
 import dataclasses

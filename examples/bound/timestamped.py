@@ -15,7 +15,7 @@ transmission) at rho = 1, rho(t) = 0.6 + 0.3 sin(0.2 t) and rho = 0.2, against p
 the online effectiveness estimate of netsus.estimation, the force divided by it). The
 budgets given here replace the problem's for the controller's design only; the report is always
 against passive (budget 1). ``--force-scale F0`` [N]: the robust variant, its LQR gain with an extra
-``1 / F0^2`` weight on the force (TimeStampedLQG.from_bound; docs/bound.md, section 9b).
+``1 / F0^2`` weight on the force (TimeStampedLQG.from_bound; docs/bound.md, section 10).
 """
 import argparse
 import dataclasses
