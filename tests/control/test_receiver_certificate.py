@@ -185,8 +185,8 @@ def test_piecewise_certificate_covers_every_constant_rho():
     assert [p["rho_range"] for p in cert.info["pieces"]] == [[0.8, 0.9], [0.9, 1.0]]
     assert cert.ratio == max(p["ratio"] for p in cert.info["pieces"])
     assert "every constant rho in [0.8, 1]" in cert.claim
-    exact = [1.0 - r["wk_improvement_pct"] / 100.0
-             for r in constant_delay_check(ctrl, problem, rhos=np.linspace(0.8, 1.0, 9), delays=[problem.delay_min])]
+    rows = constant_delay_check(ctrl, problem, rhos=np.linspace(0.8, 1.0, 9), delays=[problem.delay_min])
+    exact = [1.0 - r["wk_improvement_pct"] / 100.0 for r in rows]
     assert cert.ratio >= max(exact) * (1 - 1e-6)
     with pytest.raises(ValueError, match="pieces"):
         rc.certify_receiver_pieces(ctrl, problem, pieces=0)

@@ -61,10 +61,11 @@ grows without settling); in the error coordinates (default) it also solves the p
 bound-own receiver at rho = 1, still fails for a filter at rho_f = 0.8 (rightly: that receiver is
 unstable at a constant 15 ms delay and rho = 1, :func:`netsus.control.timestamped.constant_delay_check`),
 and finds no decrease for rho switching in [0.2, 1]. The error says so. For a constant fault,
-:func:`certify_receiver_pieces` proves the range piece by piece, which Clarabel does solve for a receiver
-that is stable at every constant delay (``force_scale`` of :meth:`TimeStampedLQG.from_bound
-<netsus.control.timestamped.TimeStampedLQG.from_bound>`). At ``rho = rho_f`` with every sample sent the exact worst
-case is known without an LMI (:mod:`netsus.control.separation`), and this bound is never below it.
+:func:`certify_receiver_pieces` proves the range piece by piece; Clarabel solves all eight pieces of
+[0.2, 1] for the robust receiver of ``docs/bound.md`` section 10 (``force_scale`` of
+:meth:`netsus.control.timestamped.TimeStampedLQG.from_bound`), which is stable at every constant delay.
+At ``rho = rho_f`` with every sample sent the exact worst case is known without an LMI
+(:mod:`netsus.control.separation`), and this bound is never below it.
 """
 from __future__ import annotations
 
@@ -615,8 +616,8 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
              f"({worst.ratio:.4f} x passive)")
     statuses = sorted({c.status for c in certs})
     return ReceiverCertificate(
-        proven=all(c.proven for c in certs), output=output, ms_bound=worst.ms_bound, rms_bound=worst.rms_bound,
-        passive_rms=worst.passive_rms, ratio=worst.ratio, claim=claim, modes=worst.modes,
+        proven=all(c.proven for c in certs), output=output, ms_bound=worst.ms_bound,
+        rms_bound=worst.rms_bound, passive_rms=worst.passive_rms, ratio=worst.ratio, claim=claim, modes=worst.modes,
         transitions=worst.transitions, lmis=sum(c.lmis for c in certs),
         min_margin=min(c.min_margin for c in certs), solve_s=sum(c.solve_s for c in certs),
         status="/".join(statuses),

@@ -365,9 +365,9 @@ def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=CHECK_RHOS, delays=
     paper network's receiver with ``rho_f = 0.8`` is stable at 10, 20, 30, 40 and 50 ms and unstable
     at 15 ms and rho = 1 (``tests/control/test_timestamped.py`` confirms it in simulation). Returns
     one row per (delay, rho): ``delay_ticks``, ``rho``, ``stable`` and, when stable,
-    ``wk_improvement_pct``, ``travel_ratio``, ``tyre_ratio`` (RMS over passive). At ``rho = rho_f`` the worst of all delays is
-    the worst case over every FIFO delay pattern (:mod:`netsus.control.separation`); at another rho it is
-    a necessary check, not a proof: a random delay or a time-varying rho switches between these loops,
+    ``wk_improvement_pct``, ``travel_ratio``, ``tyre_ratio`` (RMS over passive). At ``rho = rho_f``
+    the worst of all delays is the worst case over every FIFO delay pattern
+    (:mod:`netsus.control.separation`); at another rho it is a necessary check, not a proof: a random delay or a time-varying rho switches between these loops,
     and switching can destabilise loops that are each stable.
     """
     from ..bound.core import _setup
