@@ -598,7 +598,8 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
-    edges = np.linspace(lo, hi, int(pieces) + 1)
+    edges = np.round(np.linspace(lo, hi, int(pieces) + 1), 12)     # 0.3, not 0.30000000000000004
+    edges[0], edges[-1] = lo, hi
     certs = []
     for a, b in zip(edges[:-1], edges[1:]):
         try:
