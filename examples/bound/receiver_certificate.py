@@ -27,7 +27,7 @@ import time
 from netsus.bound import load_problem
 from netsus.control.receiver_certificate import certify_receiver_pieces
 from netsus.control.separation import certify_separation
-from netsus.control.timestamped import TimeStampedLQG, constant_delay_check
+from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, constant_delay_summary
 from netsus.design.errors import DesignError
 
 ap = argparse.ArgumentParser()
@@ -61,9 +61,6 @@ except DesignError as err:
     out["certificate"] = {"proven": False, "error": str(err)}
 if a.silence is None:
     out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
-rows = constant_delay_check(ctrl, bp)
-out["constant_delay"] = {"all_stable": all(r["stable"] for r in rows),
-                         "worst_wk_improvement_pct": min(r.get("wk_improvement_pct", -float("inf")) for r in rows),
-                         "rows": rows}
+out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))
 out["elapsed_s"] = time.perf_counter() - t0
 print(json.dumps(out, indent=1, default=float))

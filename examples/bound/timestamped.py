@@ -26,7 +26,8 @@ import numpy as np
 
 from netsus.bound import bound, load_problem
 from netsus.control.separation import certify_separation
-from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, simulate_timestamped
+from netsus.control.timestamped import (TimeStampedLQG, constant_delay_check, constant_delay_summary,
+                                       simulate_timestamped)
 from netsus.estimation import EffectivenessKalmanFilter
 from netsus.faults import Sinusoid
 from netsus.network import IntegralTrigger, Network, PeriodicTrigger, UniformDelay
@@ -65,10 +66,7 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "gain": a.
        "achievable_wk_pct": limit["achievable"]["improvement_pct"]["wk"]}
 if a.gain == "stationary" and a.silence is None:
     out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
-rows = constant_delay_check(ctrl, bp)
-out["constant_delay"] = {"all_stable": all(r["stable"] for r in rows),
-                         "worst_wk_improvement_pct": min((r.get("wk_improvement_pct", -np.inf) for r in rows)),
-                         "rows": rows}
+out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))
 vehicle = bp.vehicle()
 road = ISO8608Road(road_class="B", speed=20.0, duration=a.duration, seed=a.road_seed)
 network = Network(sample_period=bp.sample_period, delay=UniformDelay(bp.delay_min, bp.delay_max),

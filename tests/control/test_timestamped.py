@@ -18,7 +18,8 @@ import pytest
 from netsus.bound import BoundProblem
 from netsus.bound.lqg import build_controller, sample_kalman
 from netsus.bound.model import discretise, with_effectiveness
-from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, simulate_timestamped
+from netsus.control.timestamped import (TimeStampedLQG, constant_delay_check, constant_delay_summary,
+                                       simulate_timestamped)
 from netsus.network import ConstantDelay, Network, PeriodicTrigger, UniformDelay
 from netsus.road import ProfileRoad
 from netsus.sim import simulate
@@ -152,7 +153,10 @@ def test_rho_f_08_receiver_is_unstable_at_15_ms_and_full_effectiveness():
     robust = TimeStampedLQG.from_bound(PAPER, gain="stationary", filter_effectiveness=0.8)
     sparse = constant_delay_check(robust, PAPER, rhos=(1.0, 0.6, 0.2), delays=(0.01, 0.03, 0.05))
     assert all(r["stable"] and r["wk_improvement_pct"] > 0 for r in sparse)
-    by = {(r["delay_ticks"], r["rho"]): r for r in constant_delay_check(robust, PAPER)}
+    rows = constant_delay_check(robust, PAPER)
+    summary = constant_delay_summary(rows)
+    assert not summary["all_stable"] and summary["worst_wk_improvement_pct"] == -math.inf
+    by = {(r["delay_ticks"], r["rho"]): r for r in rows}
     assert len(by) == 17 * 9
     assert not by[(6, 1.0)]["stable"] and by[(6, 0.8)]["stable"] and by[(7, 1.0)]["stable"]
     flat = ProfileRoad(t=[0.0, 10.0], z=[0.0, 0.0])
@@ -189,6 +193,8 @@ def test_force_scale_gives_a_gentler_receiver_whose_figure_is_exact(paper_ctrl):
     assert gentle.info["attained_ms"]["force"] < 0.5 * paper_ctrl.info["attained_ms"]["force"]
     robust = TimeStampedLQG.from_bound(PAPER, gain="stationary", filter_effectiveness=0.6, force_scale=600.0)
     assert all(r["stable"] and r["wk_improvement_pct"] > 0 for r in constant_delay_check(robust, PAPER))
+    rms = TimeStampedLQG.from_bound(PAPER, objective="rms", gain="stationary", force_scale=600.0)
+    assert rms.info["attained_ms"]["force"] < paper_ctrl.info["attained_ms"]["force"]
     with pytest.raises(ValueError, match="force_scale"):
         TimeStampedLQG.from_bound(PAPER, force_scale=-1.0)
 

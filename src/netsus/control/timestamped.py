@@ -60,7 +60,7 @@ import numpy as np
 from ..estimation.loop import checked_estimate, describe_estimator
 
 __all__ = ["TimeStampedLQG", "TimeStampedNode", "GAINS", "CHECK_RHOS", "simulate_timestamped",
-           "constant_delay_check", "constant_delay_mean_squares"]
+           "constant_delay_check", "constant_delay_mean_squares", "constant_delay_summary"]
 
 #: Kalman gains of the time-stamped controller
 GAINS = ("time_varying", "stationary")
@@ -159,8 +159,9 @@ class TimeStampedLQG:
             from ..bound.model import OUTPUTS
 
             F0 = positive("force_scale", force_scale, "N")
-            lam = np.array([sol.lam[c] for c in _constraints(objective, sol.budgets_ms)])
-            w = _weights(objective, lam, tick.model.passive_ms[objective], sol.budgets_ms)
+            out = sol.objective                         # the model output ("acc" for "rms")
+            lam = np.array([sol.lam[c] for c in _constraints(out, sol.budgets_ms)])
+            w = _weights(out, lam, tick.model.passive_ms[out], sol.budgets_ms)
             w[OUTPUTS.index("force")] += 1.0 / F0 ** 2
             L = lqr_gain(tick, w)[0].copy()
             attained = dict(zip(OUTPUTS, (float(v) for v in separation_mean_squares(tick, est, L[None, :]))))
@@ -367,8 +368,9 @@ def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=CHECK_RHOS, delays=
     one row per (delay, rho): ``delay_ticks``, ``rho``, ``stable`` and, when stable,
     ``wk_improvement_pct``, ``travel_ratio``, ``tyre_ratio`` (RMS over passive). At ``rho = rho_f``
     the worst of all delays is the worst case over every FIFO delay pattern
-    (:mod:`netsus.control.separation`); at another rho it is a necessary check, not a proof: a random delay or a time-varying rho switches between these loops,
-    and switching can destabilise loops that are each stable.
+    (:mod:`netsus.control.separation`); at another rho it is a necessary check, not a proof: a random
+    delay or a time-varying rho switches between these loops, and switching can destabilise loops that
+    are each stable. :func:`constant_delay_summary` condenses the rows.
     """
     from ..bound.core import _setup
     from ..bound.model import OUTPUTS
@@ -393,3 +395,11 @@ def constant_delay_check(ctrl: TimeStampedLQG, problem, rhos=CHECK_RHOS, delays=
                            tyre_ratio=math.sqrt(ms[OUTPUTS.index("tyre")] / pm["tyre"]))
             rows.append(row)
     return rows
+
+
+def constant_delay_summary(rows: list[dict]) -> dict:
+    """``{"all_stable", "worst_wk_improvement_pct" (-inf if a loop is unstable), "rows"}`` of
+    :func:`constant_delay_check`'s rows."""
+    return {"all_stable": all(r["stable"] for r in rows),
+            "worst_wk_improvement_pct": min(r.get("wk_improvement_pct", -math.inf) for r in rows),
+            "rows": rows}
