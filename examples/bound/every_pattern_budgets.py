@@ -19,8 +19,8 @@ import time
 import numpy as np
 
 from netsus.bound import load_problem
-from netsus.bound.core import _budgets, _setup
-from netsus.bound.dual import _weights
+from netsus.bound.core import budgets_ms, tick_model
+from netsus.bound.dual import lqr_weights
 from netsus.bound.lqg import lqr_gain
 from netsus.control.separation import certify_separation
 from netsus.control.timestamped import TimeStampedLQG
@@ -32,9 +32,9 @@ ap.add_argument("--grid", default="0,0.1,0.3,1,3,10", help="multiplier values fo
 a = ap.parse_args()
 
 bp = load_problem(a.problem)
-model, tick = _setup(bp)
+model, tick = tick_model(bp)
 pm = model.passive_ms
-budgets = _budgets(bp, pm)
+budgets = budgets_ms(bp, pm)
 ctrl0 = TimeStampedLQG.from_bound(bp, gain="stationary")
 try:
     grid = [float(v) for v in a.grid.split(",")]
@@ -46,7 +46,7 @@ t0 = time.perf_counter()
 rows = []
 for lt in grid:
     for ly in grid:
-        w = _weights("wk", np.array([lt, ly, ctrl0.info["lambda"].get("force", 1e-6)]), pm["wk"], budgets)
+        w = lqr_weights("wk", np.array([lt, ly, ctrl0.info["lambda"].get("force", 1e-6)]), pm["wk"], budgets)
         try:
             L = lqr_gain(tick, w)
         except ValueError as err:

@@ -56,8 +56,11 @@ bp = load_problem(a.problem)
 design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_travel,
                              budget_tyre=a.budget_tyre or bp.budget_tyre)
 t0 = time.perf_counter()
-ctrl = TimeStampedLQG.from_bound(design, gain=a.gain, filter_effectiveness=a.filter_effectiveness,
-                                 silence=a.silence, force_scale=a.force_scale)
+try:
+    ctrl = TimeStampedLQG.from_bound(design, gain=a.gain, filter_effectiveness=a.filter_effectiveness,
+                                     silence=a.silence, force_scale=a.force_scale)
+except ValueError as err:                           # bad input: the library's message, without a traceback
+    raise SystemExit(f"timestamped.py: {err}")
 limit = bound(bp).to_dict()["random_delay"]
 out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "gain": a.gain, "silence": a.silence,
                       "force_scale_N": a.force_scale,

@@ -35,7 +35,7 @@ from .lqg import PeriodicController, build_controller, sample_kalman
 from .model import AugmentedModel, TickModel, augmented_model, discretise
 from .problem import BoundProblem
 
-__all__ = ["BoundResult", "bound", "bound_sweep", "plot_bound_sweep", "LAMBDA_FORCE_MIN",
+__all__ = ["BoundResult", "bound", "bound_sweep", "plot_bound_sweep", "LAMBDA_FORCE_MIN", "tick_model", "budgets_ms",
            "random_delay_estimator", "random_delay_solution"]
 
 #: smallest force multiplier used (normalised units: passive objective = 1)
@@ -152,20 +152,28 @@ class BoundResult:
         return "\n".join(lines)
 
 
-def _setup(problem: BoundProblem):
+def tick_model(problem: BoundProblem):
+    """``(model, tick)``: the problem's augmented model (quarter car, road, Wk filter; eq. 2 and
+    :func:`netsus.bound.model.augmented_model`) and its exact discretisation at the controller period
+    (:func:`netsus.bound.model.discretise`)."""
     model = augmented_model(problem.vehicle(), problem.road_class, problem.speed,
                             problem.cutoff_high, problem.cutoff_low)
     tick = discretise(model, problem.controller_period)
     return model, tick
 
 
-def _budgets(problem: BoundProblem, pm: dict) -> dict:
+def budgets_ms(problem: BoundProblem, pm: dict) -> dict:
+    """The problem's budgets as mean squares [SI units squared]: travel and tyre load are multiples of the
+    passive RMS ``pm`` (``model.passive_ms``), the force an RMS in N."""
     b = {"travel": problem.budget_travel ** 2 * pm["travel"],
          "tyre": problem.budget_tyre ** 2 * pm["tyre"],
          "force": problem.budget_force_rms ** 2}
     if problem.budget_acceleration is not None:
         b["acc"] = problem.budget_acceleration ** 2 * pm["acc"]
     return b
+
+
+_setup, _budgets = tick_model, budgets_ms          # the names used inside the package
 
 
 def _solve(problem: BoundProblem, model: AugmentedModel, tick: TickModel, N: int, d: int,

@@ -33,7 +33,7 @@ import scipy.optimize as sopt
 from .lqg import Estimator, lqr_gain, separation_mean_squares
 from .model import OUTPUTS, TickModel
 
-__all__ = ["DualSolution", "dual_function", "maximise_dual"]
+__all__ = ["DualSolution", "dual_function", "maximise_dual", "lqr_weights"]
 
 #: constraint outputs in multiplier order; a problem uses those present in its budgets
 _CONSTRAINTS = ("travel", "tyre", "force", "acc")
@@ -68,12 +68,18 @@ class DualSolution:
     extra: dict = field(default_factory=dict)
 
 
-def _weights(objective: str, lam: np.ndarray, ref_ms: float, budgets_ms: dict) -> np.ndarray:
+def lqr_weights(objective: str, lam: np.ndarray, ref_ms: float, budgets_ms: dict) -> np.ndarray:
+    """The Lagrangian's weights on the mean squares of :data:`netsus.bound.model.OUTPUTS`: ``1 / ref_ms``
+    on the objective plus ``lam_c / budget_c`` on each budgeted output (``lam`` in the order travel, tyre,
+    force, acc of those present in ``budgets_ms``; normalised units, passive objective = 1)."""
     w = np.zeros(len(OUTPUTS))
     w[OUTPUTS.index(objective)] += 1.0 / ref_ms
     for lc, c in zip(lam, _constraints(objective, budgets_ms)):
         w[OUTPUTS.index(c)] += lc / budgets_ms[c]
     return w
+
+
+_weights = lqr_weights                             # the name used inside the package
 
 
 def dual_function(tick: TickModel, est: Estimator, objective: str, lam, ref_ms: float,
