@@ -4,7 +4,8 @@ python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter
                                              [--budget-travel X] [--budget-tyre X] [--silence EPS]
                                              [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
                                              [--coordinates error|estimate] [--force-scale F0]
-                                             [--pieces K]
+                                             [--pieces K [--overlap ETA] [--decay LAM] [--couple MU]
+                                              [--rate NU]]
 
 Builds ``TimeStampedLQG.from_bound(..., gain="stationary")`` (the design budgets given here replace the
 problem's for the controller only) and runs ``certify_receiver`` over the problem's delay interval,
@@ -17,7 +18,12 @@ default error coordinates it solves the fast and the paper network at rho = 1 fo
 receiver, and fails for a filter at rho_f = 0.8 (rightly: that receiver is unstable at a constant 15 ms
 delay and rho = 1). ``--force-scale F0`` [N] builds the robust variant (TimeStampedLQG.from_bound);
 ``--pieces K`` proves rho in [R, 1] in K equal pieces (certify_receiver_pieces: every constant rho,
-not a rho that moves from piece to piece; docs/bound.md, section 10).
+not a rho that moves from piece to piece; docs/bound.md, section 10). ``--overlap ETA`` widens each
+piece by ETA on both sides and adds the slow-fault dwell-time certificate (key ``slow_fault``: the
+largest rate of change of rho, 1/s, for which a path crossing pieces is proven exponentially stable;
+``--rate NU`` also checks NU and bounds the mean square there); ``--decay LAM`` asks every piece for
+``V' <= LAM V`` per tick, ``--couple MU`` solves the pieces in order, each within the factor MU of the
+previous one's Lyapunov matrices (docs/bound.md, section 11).
 """
 import argparse
 import dataclasses
@@ -42,13 +48,20 @@ ap.add_argument("--output", default="wk")
 ap.add_argument("--coordinates", default="error", help="error ([xhat; xbar - xhat; r], default) or estimate")
 ap.add_argument("--force-scale", type=float, default=None, help="robust variant: extra LQR weight 1/F0^2 [N]")
 ap.add_argument("--pieces", type=int, default=1, help="prove rho in [R, 1] in K equal pieces (constant rho)")
+ap.add_argument("--overlap", type=float, default=0.0, help="widen each piece by this much (slow-fault certificate)")
+ap.add_argument("--decay", type=float, default=1.0, help="ask each piece for V' <= decay V per tick")
+ap.add_argument("--couple", type=float, default=None, help="hold neighbouring pieces within this factor")
+ap.add_argument("--rate", type=float, default=None, help="a rate of change of rho to check [1/s]")
 a = ap.parse_args()
 
 bp = load_problem(a.problem)
 design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_travel,
                              budget_tyre=a.budget_tyre or bp.budget_tyre)
-ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=a.filter_effectiveness,
-                                 silence=a.silence, force_scale=a.force_scale)
+try:
+    ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=a.filter_effectiveness,
+                                     silence=a.silence, force_scale=a.force_scale)
+except ValueError as err:                           # bad input: the library's message, without a traceback
+    raise SystemExit(f"receiver_certificate.py: {err}")
 t0 = time.perf_counter()
 out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence": a.silence,
                       "force_scale_N": a.force_scale,
@@ -56,8 +69,11 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence":
 try:
     out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
                                                  pieces=a.pieces, lyapunov=a.lyapunov,
-                                                 coordinates=a.coordinates).to_dict()
-except DesignError as err:
+                                                 coordinates=a.coordinates, overlap=a.overlap, rate=a.rate,
+                                                 couple=a.couple, decay=a.decay).to_dict()
+except (DesignError, ValueError) as err:
+    if isinstance(err, ValueError):                 # bad input: the library's message, without a traceback
+        raise SystemExit(f"receiver_certificate.py: {err}")
     out["certificate"] = {"proven": False, "error": str(err)}
 if a.silence is None:
     out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()

@@ -171,27 +171,83 @@ def test_interval_certificate_bounds_every_simulated_pattern():
                                                            seed=5)[2], rel=0.1)
 
 
-def test_piecewise_certificate_covers_every_constant_rho():
-    # one LMI per piece of [0.8, 1] (a filter at rho_f = 0.9, so rho != rho_f in both): the bound must
-    # hold at every constant rho of the range (exact constant-delay loops, a periodic Lyapunov equation:
-    # an independent computation), and it is the largest of the pieces' own bounds
+def _cycle_radius(lp, rho, d):
+    """Spectral radius per tick of the constant-delay loop (the product of one sample period's tick maps)."""
+    by = {}
+    for t in rc.automaton(lp.N, d, d, False)[1]:
+        by.setdefault(t.src, []).append(t)
+    mode = rc.Mode(0, ())
+    for _ in range(3 * lp.N):
+        mode = by[mode][0].dst
+    start, M = mode, np.eye(lp.dim(mode))
+    for _ in range(lp.N):
+        (tr,) = by[mode]
+        M = rc.tick_map(lp, tr, rho, rho)[0][:, :lp.dim(mode)] @ M
+        mode = tr.dst
+    assert mode == start
+    return float(np.max(np.abs(np.linalg.eigvals(M)))) ** (1.0 / lp.N)
+
+
+def test_piecewise_certificate_covers_every_constant_rho_and_a_slow_crossing():
+    # one LMI per piece of [0.8, 1] (a filter at rho_f = 0.9, so rho != rho_f in both), the pieces
+    # overlapping by 0.02: the bound must hold at every constant rho of the range (exact constant-delay
+    # loops, a periodic Lyapunov equation: an independent computation), and it is the largest of the
+    # pieces' own bounds; the slow-fault dwell time rests on a decrease per tick and a ratio between
+    # the pieces' Lyapunov functions, both checked here off the LMI's vertices on the tick maps
     problem = dataclasses.replace(SMALL, delay_max=SMALL.delay_min)
     ctrl = TimeStampedLQG.from_bound(problem, gain="stationary", filter_effectiveness=0.9)
     try:
-        cert = rc.certify_receiver_pieces(ctrl, problem, rho_range=(0.8, 1.0), pieces=2)
+        cert = rc.certify_receiver_pieces(ctrl, problem, rho_range=(0.8, 1.0), pieces=2, overlap=0.02,
+                                          rate=0.06, margin=1e-4)
     except DesignError as err:                      # the solver's known fragility, not a wrong bound
         pytest.xfail(f"Clarabel did not solve a piece here: {err}")
-    assert cert.proven and cert.info["fault"] == "constant" and len(cert.info["pieces"]) == 2
-    assert [p["rho_range"] for p in cert.info["pieces"]] == [[0.8, 0.9], [0.9, 1.0]]
+    assert cert.proven and cert.info["fault"].startswith("constant") and len(cert.pieces) == 2
+    assert [p["rho_range"] for p in cert.info["pieces"]] == [[0.8, 0.92], [0.88, 1.0]]
     assert cert.ratio == max(p["ratio"] for p in cert.info["pieces"])
     assert "every constant rho in [0.8, 1]" in cert.claim
     rows = constant_delay_check(ctrl, problem, rhos=np.linspace(0.8, 1.0, 9), delays=[problem.delay_min])
     exact = [1.0 - r["wk_improvement_pct"] / 100.0 for r in rows]
     assert cert.ratio >= max(exact) * (1 - 1e-6)
+    sf = cert.info["slow_fault"]
+    lp = rc.closed_loop(ctrl, problem, "wk")
+    modes, trans = rc.automaton(lp.N, 2, 2, False)
+    rng = np.random.default_rng(2)
+    for k, pc in enumerate(cert.pieces):
+        lam, (a, b) = pc.info["decay_per_tick"], pc.info["rho_range"]
+        P = pc.lyapunov_matrices
+        assert lam < 1.0 and lam == sf["decay_per_piece"][k]
+        for rho in np.linspace(a, b, 4):                 # no Lyapunov decrease beats the loop's own modes
+            assert lam >= _cycle_radius(lp, rho, 2) ** 2 * (1 - 1e-9)
+        for _ in range(40):                              # V' <= lam V at rho off the vertices
+            tr = trans[rng.integers(len(trans))]
+            A = rc.tick_map(lp, tr, rng.uniform(a, b), rng.uniform(a, b))[0][:, :lp.dim(tr.src)]
+            x = rng.standard_normal(lp.dim(tr.src))
+            assert x @ A.T @ P[tr.dst] @ A @ x <= lam * (x @ P[tr.src] @ x) * (1 + 1e-7)
+    P0, P1 = cert.pieces[0].lyapunov_matrices, cert.pieces[1].lyapunov_matrices
+    e = sf["edges"][0]
+    for md in modes:                                     # V_1 <= mu_up V_0 and V_0 <= mu_down V_1
+        for _ in range(20):
+            x = rng.standard_normal(lp.dim(md))
+            assert x @ P1[md] @ x <= e["mu_up"] * (x @ P0[md] @ x) * (1 + 1e-9)
+            assert x @ P0[md] @ x <= e["mu_down"] * (x @ P1[md] @ x) * (1 + 1e-9)
+    D, lam, mu = sf["min_dwell_ticks"], sf["decay_per_tick"], sf["mu"]
+    assert mu == pytest.approx(math.sqrt(e["mu_up"] * e["mu_down"]))
+    assert mu * lam ** D < 1.0 <= mu * lam ** (D - 1)
+    assert sf["max_rate_per_s"] == pytest.approx(2 * 0.02 / (D * lp.T))
+    assert sf["rate"]["covered"] == (0.06 <= sf["max_rate_per_s"])
+    assert "exponentially stable" in sf["claim"]
     with pytest.raises(ValueError, match="pieces"):
         rc.certify_receiver_pieces(ctrl, problem, pieces=0)
     with pytest.raises(ValueError, match="rho_range"):
         rc.certify_receiver_pieces(ctrl, problem, rho_range=(1.0, 0.5))
+    with pytest.raises(ValueError, match="overlap"):
+        rc.certify_receiver_pieces(ctrl, problem, rho_range=(0.8, 1.0), pieces=2, overlap=0.06)
+    with pytest.raises(ValueError, match="couple"):
+        rc.certify_receiver_pieces(ctrl, problem, rho_range=(0.8, 1.0), pieces=2, couple=0.5)
+    with pytest.raises(ValueError, match="decay"):
+        rc.certify_receiver(ctrl, problem, rho_range=(1.0, 1.0), decay=1.5)
+    with pytest.raises(ValueError, match="near"):
+        rc.certify_receiver(ctrl, problem, rho_range=(1.0, 1.0), near=(P0, 0.5))
 
 
 def test_unstable_loop_is_refused():

@@ -42,8 +42,9 @@ the tick)``::
     Pi - tau eps^2 y'y - F'F - A' P_s' A  >=  0,     Pi = diag(P_s - delta I, tau [e], gamma [sensor noise])
 
 i.e. ``V_s'(xi') - V_s(xi) <= -|F zeta|^2 - delta |xi|^2`` for every admissible ``e``. The matrix is
-concave in ``(A, F, y)`` (``P_s' >= 0``), and ``A``, ``F``, ``y`` are affine in the two rho's, so the
-box's vertices prove it on the whole box. Summed over time (the noise enters as ``tr(P_s' Qd)``)::
+concave in ``(A, F, y)`` (``P_s' >= 0``), and ``A``, ``F``, ``y`` are affine in each of the two rho's
+(multi-affine: the force may use the new sample, so ``rho over the tick x u`` holds both), so the
+smallest eigenvalue is concave along each rho and the box's vertices prove it on the whole box. Summed over time (the noise enters as ``tr(P_s' Qd)``)::
 
     mean square of z  <=  ( sum_q t_q / N + gamma R / N ) / T + n_z / T,   t_q >= tr(P_s[x] Qd) for every mode of phase q
 
@@ -66,6 +67,11 @@ and finds no decrease for rho switching in [0.2, 1]. The error says so. For a co
 :meth:`netsus.control.timestamped.TimeStampedLQG.from_bound`), which is stable at every constant delay.
 At ``rho = rho_f`` with every sample sent the exact worst case is known without an LMI
 (:mod:`netsus.control.separation`), and this bound is never below it.
+
+**A slowly moving fault** (:func:`slow_fault`, ``docs/bound.md`` section 11): with overlapping pieces,
+a decrease per tick asked of each (``decay``) and neighbouring pieces' Lyapunov matrices held close
+(``couple``), a dwell-time argument proves exponential stability for every rho path whose rate of change
+is below a computed bound, and a (looser) mean-square bound at a given rate.
 """
 from __future__ import annotations
 
@@ -76,7 +82,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
-           "certify_receiver_pieces",
+           "certify_receiver_pieces", "slow_fault",
            "simulate_switched", "noise_factor", "tick_map"]
 
 
@@ -327,6 +333,11 @@ class ReceiverCertificate:
     solve_s: float
     status: str
     info: dict = field(default_factory=dict)
+    #: the proven Lyapunov matrices per mode, ``V_s(xi) = xi' P_s xi`` on the module's ``xi`` (for
+    #: :func:`slow_fault`; not in :meth:`to_dict`)
+    lyapunov_matrices: dict = field(default_factory=dict, repr=False)
+    #: the pieces' own certificates (:func:`certify_receiver_pieces`)
+    pieces: list = field(default_factory=list, repr=False)
 
     @property
     def never_worse_than_passive(self) -> bool:
@@ -378,6 +389,22 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
     return np.where(sc > 0, sc, 1.0)
 
 
+def _decay(blocks, Pv: dict, lp: _Loop) -> float:
+    """The proven decay per tick without noise: the least ``lam`` with ``A' P_s' A <= lam P_s`` on the
+    state columns of every block (a generalised eigenvalue per block). ``A`` is multi-affine in the two
+    rho's and the inequality convex in ``A``, so the box's vertices (the blocks) prove it on the box."""
+    import scipy.linalg as sla
+
+    lam = 0.0
+    for b in blocks:
+        tr, As = b[0], b[3]
+        ds = lp.dim(tr.src)
+        X = As[:, :ds]
+        M = X.T @ Pv[tr.dst] @ X
+        lam = max(lam, float(sla.eigh(0.5 * (M + M.T), Pv[tr.src], eigvals_only=True)[-1]))
+    return lam
+
+
 #: how the Lyapunov matrices depend on the mode
 LYAPUNOV = ("phase", "mode")
 #: Clarabel's settings for the certificate: the bound stops at 1e-7 relative (the re-check, not the
@@ -393,7 +420,8 @@ COORDINATES = ("estimate", "error")
 
 def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
                      lyapunov: str = "phase", solver: str = "CLARABEL", verbose: bool = False,
-                     coordinates: str = "error") -> ReceiverCertificate:
+                     coordinates: str = "error", decay: float = 1.0,
+                     near: tuple | None = None) -> ReceiverCertificate:
     """Prove the guaranteed mean square of ``output`` for ``ctrl`` on ``problem`` (module docstring).
 
     ``ctrl``: a :class:`netsus.control.timestamped.TimeStampedLQG` with ``gain = "stationary"``
@@ -406,7 +434,12 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     mode (less conservative); ``coordinates``: ``"error"`` (default: ``[xhat; xbar - xhat; r]``, the
     same LMIs after a change of coordinates, nearer block-triangular, since at ``rho = rho_f`` the error
     does not depend on the estimate, :mod:`netsus.control.separation`; in these Clarabel solves the
-    paper network at rho = 1) or ``"estimate"`` (the module's ``xi``, where it does not). Clarabel's
+    paper network at rho = 1) or ``"estimate"`` (the module's ``xi``, where it does not); ``decay``
+    in (0, 1] asks for ``V' <= decay V - cost - margin |xi|^2`` (below 1: a guaranteed decrease per
+    tick without noise, for :func:`slow_fault`; the bound then rises); ``near = (P_ref, mu)`` asks for
+    ``P_ref / mu <= P_s <= mu P_ref`` for every mode (``P_ref``: another piece's
+    ``lyapunov_matrices``, same loop and coordinates), so that neighbouring pieces' Lyapunov functions
+    differ by at most the factor ``mu``. Clarabel's
     ``optimal_inaccurate`` (its reduced tolerances) is accepted only through the re-check, and reported
     in ``status``. Raises
     :class:`netsus.design.errors.InfeasibleError` when the LMIs are infeasible or the loop diverges,
@@ -427,6 +460,12 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for, in units of the "
                          f"passive cost per tick per unit scaled state) must be in (0, 0.1)")
     delta = margin
+    if isinstance(decay, bool) or not isinstance(decay, (int, float)) or not (0.0 < decay <= 1.0):
+        raise ValueError(f"decay = {decay!r} (the factor V may keep per tick, dimensionless) must be in (0, 1]")
+    if near is not None:
+        if not (isinstance(near, tuple) and len(near) == 2 and isinstance(near[0], dict)
+                and isinstance(near[1], (int, float)) and near[1] >= 1.0):
+            raise ValueError(f"near = {type(near).__name__}: use (lyapunov_matrices of another piece, mu >= 1)")
     lp = closed_loop(ctrl, problem, output)
     eps = float(ctrl.silence) if ctrl.silence is not None else 0.0
     d_min, d_max = problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max)
@@ -445,6 +484,11 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
 
     def D(mode):                                        # xi = D xi_scaled
         return np.concatenate([head, np.full(mode.m, sc[-1])])
+
+    def S(mode):                                        # xi_scaled = S xi (the module's xi)
+        St = np.eye(lp.dim(mode))
+        St[:2 * n, :2 * n] = T2
+        return St / D(mode)[:, None]
 
     def change(M, state_rows: bool):
         """``M`` (columns ``[xi_src; extra]``; rows the next state when ``state_rows``) in the chosen
@@ -485,7 +529,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         """``Pi - tau eps^2 y'y - F'F - A' P_s' A`` (module docstring) for CVXPY or numpy values."""
         tr, _rs, _rt, As, Fs, ys, extra, _tau = b
         ds, ne = lp.dim(tr.src), len(extra)
-        Pi = Ps - delta * np.eye(ds)
+        Pi = decay * Ps - delta * np.eye(ds)
         if ne:
             diag = [tau if name == "e" else g for name in extra]
             Pe = cp.diag(cp.hstack(diag)) if backend == "cvxpy" else np.diag(diag)
@@ -514,6 +558,14 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                 lmis.append(0.5 * (M + M.T))
     for md in base:
         cons.append(P[md] >> delta * np.eye(lp.dim(md)))
+        if near is not None:
+            if md not in near[0] or near[0][md].shape != (lp.dim(md), lp.dim(md)):
+                raise ValueError(f"near: the reference has no matrix of size {lp.dim(md)} for mode {md} "
+                                 f"(another loop, or another lyapunov choice)")
+            Si = np.linalg.inv(S(md))
+            Pr = Si.T @ (0.5 * (near[0][md] + near[0][md].T)) @ Si     # into the scaled coordinates
+            Pr = 0.5 * (Pr + Pr.T)
+            cons += [P[md] << float(near[1]) * Pr, P[md] >> Pr / float(near[1])]
     obj = cp.sum(t) / lp.N + (gam * Rs / lp.N if gam is not None else 0.0)
     kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
     where = (f"every FIFO delay pattern in [{d_min}, {d_max}] ticks, "
@@ -557,6 +609,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         raise SolverError(f"receiver certificate: solver status {status!r}; no bound is proven for {where}")
     Pv, gv, margins, failures = check()
     raise_on_failures(failures, "receiver certificate")
+    decay = _decay(blocks, Pv, lp) if eps == 0 else None
     tq = np.zeros(lp.N)
     for md in modes:
         tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:2 * n, :2 * n] @ Qs[md])))
@@ -574,10 +627,89 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
                                status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi],
                                                     "lyapunov": lyapunov, "coordinates": coordinates,
-                                                    "silence": ctrl.silence})
+                                                    "silence": ctrl.silence, "decay_per_tick": decay,
+                                                    "noise_per_phase": tq.tolist(), "sensor_noise_term": gv * Rs,
+                                                    "cost_unit": cn, "noise_int": lp.noise_int},
+                               lyapunov_matrices={md: S(md).T @ Pv[md] @ S(md) for md in modes})
+
+
+def slow_fault(certs, cores, overlap: float, T: float, rate: float | None = None) -> dict:
+    """Exponential stability for an effectiveness that moves slowly across the pieces (dwell time).
+
+    ``certs[k]`` proves piece ``I_k = [a_k - overlap, b_k + overlap]`` (clipped to the range) of the
+    tiling ``cores[k] = [a_k, b_k]``, with Lyapunov functions ``V_k`` (per mode) that decrease by at least
+    the factor ``lam_k`` per tick without noise (``info["decay_per_tick"]``). Let the piece in use change
+    only when rho leaves it (hysteresis): while rho stays in ``I_k`` keep ``k``, else take the piece
+    whose core holds rho. A path with ``|rho(t+T) - rho(t)| <= nu T`` and ``nu T <= overlap`` then
+    changes piece at most once per ``2 overlap / (nu T)`` ticks, always to a neighbour. With ``V_l <=
+    mu_kl V_k`` (a generalised eigenvalue per mode) and each ``V_k`` rescaled so that both directions of
+    an edge cost ``mu = sqrt(mu_kl mu_lk)``, ``V`` grows at most by ``mu`` at a change and falls by
+    ``lam = max lam_k`` per tick, so every path whose changes are at least ``D`` ticks apart, with
+    ``mu lam^D < 1``, is exponentially stable (Morse, IEEE TAC 41(10), 1996; Hespanha & Morse, CDC 1999,
+    dwell time; Zhai, Hu, Yasuda & Michel, Int. J. Systems Science 32(8), 2001, discrete time). Returns
+    the least such ``D`` [ticks] and the largest rate ``nu_max = 2 overlap / (D T)`` [1/s]; for a given
+    ``rate`` [1/s] also whether it is covered and a bound on the mean square of the output there
+    (unscaled ``V_k``, summed over time: the pieces' noise terms, plus ``(mu_kl - 1) E V`` at each change
+    at most once per ``D_r = 2 overlap / (rate T)`` ticks, with ``E V <= w / ((1 - lam) (1 - mu_max
+    lam^D_r))`` from ``E V' <= lam E V + w``, ``w`` the most noise one tick adds).
+    """
+    import scipy.linalg as sla
+
+    if len(certs) != len(cores) or len(certs) < 2:
+        raise ValueError("slow_fault needs two or more pieces and one core per piece")
+    lams = [c.info.get("decay_per_tick") for c in certs]
+    if any(v is None for v in lams):
+        raise ValueError("slow_fault: a piece has no noise-free decay (the relative trigger is not covered)")
+    lam = max(lams)
+    width = min(b - a for a, b in cores)
+    if not (0.0 < overlap <= 0.5 * width):
+        raise ValueError(f"overlap = {overlap!r} (dimensionless rho) must be in (0, {0.5 * width:g}], half a piece")
+
+    def mu(k, l):
+        Pk, Pl = certs[k].lyapunov_matrices, certs[l].lyapunov_matrices
+        return max(float(sla.eigh(0.5 * (Pl[m] + Pl[m].T), 0.5 * (Pk[m] + Pk[m].T), eigvals_only=True)[-1])
+                   for m in Pk)
+
+    edges = []
+    for k in range(len(certs) - 1):
+        up, down = mu(k, k + 1), mu(k + 1, k)
+        edges.append({"pieces": [k, k + 1], "rho": cores[k][1], "mu_up": up, "mu_down": down,
+                      "mu_scaled": math.sqrt(up * down)})
+    mu_eff = max(e["mu_scaled"] for e in edges)
+    out = {"overlap": overlap, "decay_per_tick": lam, "decay_per_piece": lams, "edges": edges,
+           "mu": mu_eff, "tick_s": T}
+    if lam >= 1.0:
+        out.update(min_dwell_ticks=None, max_rate_per_s=0.0, proven=False,
+                   claim="no decrease without noise in some piece: no dwell time is proven")
+        return out
+    D = math.floor(math.log(mu_eff) / -math.log(lam)) + 1 if mu_eff > 1.0 else 1
+    nu = 2.0 * overlap / (D * T)
+    out.update(min_dwell_ticks=D, min_dwell_s=D * T, max_rate_per_s=min(nu, overlap / T), proven=True,
+               claim=(f"every rho path in the range with |d rho/dt| <= {min(nu, overlap / T):.4g} 1/s "
+                      f"(piece changes at least {D} ticks = {D * T:.4g} s apart, hysteresis {overlap:g}) is "
+                      f"exponentially stable for every FIFO delay pattern"))
+    if rate is not None:
+        rate = float(rate)
+        if not (rate > 0.0):
+            raise ValueError(f"rate = {rate!r} [1/s] must be > 0")
+        Dr = math.floor(2.0 * overlap / (rate * T))
+        out["rate"] = {"rate_per_s": rate, "covered": rate <= out["max_rate_per_s"], "dwell_ticks": Dr}
+        mu_dir = max(max(e["mu_up"], e["mu_down"]) for e in edges)
+        if rate <= overlap / T and mu_dir * lam ** Dr < 1.0:
+            tq = np.array([c.info["noise_per_phase"] for c in certs])     # pieces x phases
+            g = max(c.info["sensor_noise_term"] for c in certs)
+            cbar = (tq.max(axis=0).sum() + g) / tq.shape[1]              # per tick, over a sample period
+            w = float(tq.max()) + g                                      # the most one tick can add
+            vmax = w / ((1.0 - lam) * (1.0 - mu_dir * lam ** Dr))
+            per_tick = cbar + (mu_dir - 1.0) * vmax / Dr
+            c0 = certs[0]
+            ms = c0.info["cost_unit"] * per_tick / T + c0.info["noise_int"] / T
+            out["rate"].update(ms_bound=ms, rms_bound=math.sqrt(ms), ratio=math.sqrt(ms) / c0.passive_rms)
+    return out
 
 
 def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 4,
+                            overlap: float = 0.0, rate: float | None = None, couple: float | None = None,
                             **kwargs) -> ReceiverCertificate:
     """Prove a bound for every *constant* effectiveness in ``rho_range``, one LMI per piece.
 
@@ -590,6 +722,14 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     from one piece to another is not covered (the pieces share no Lyapunov function). One piece is
     :func:`certify_receiver` itself. The pieces' own certificates are in ``info["pieces"]``. Raises what
     :func:`certify_receiver` raises for the first piece that fails, naming the piece.
+
+    ``overlap`` [dimensionless rho] > 0 widens each piece by that much on both sides (inside the range)
+    and adds :func:`slow_fault` (``info["slow_fault"]``): the largest rate of change of rho [1/s] for
+    which a path that crosses pieces is still proven exponentially stable, and with ``rate`` [1/s] a
+    mean-square bound at that rate. Periodic transmission only (no ``silence``). ``couple`` (a factor
+    >= 1) solves the pieces in order, each held within that factor of the previous one's Lyapunov
+    matrices (``near`` of :func:`certify_receiver`), and ``decay`` (in ``kwargs``) asks each piece for a
+    decrease per tick: both shorten the dwell time :func:`slow_fault` proves.
     """
     from ..design.errors import DesignError
 
@@ -600,12 +740,31 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
     edges = np.round(np.linspace(lo, hi, int(pieces) + 1), 12)     # 0.3, not 0.30000000000000004
     edges[0], edges[-1] = lo, hi
+    cores = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])]
+    if isinstance(overlap, bool) or not isinstance(overlap, (int, float)) or not (0.0 <= overlap <= 0.5 * (hi - lo) / pieces):
+        raise ValueError(f"overlap = {overlap!r} (dimensionless rho) must be in [0, {0.5 * (hi - lo) / pieces:g}], "
+                         f"at most half a piece")
+    if overlap > 0 and (pieces < 2 or ctrl.silence is not None):
+        raise ValueError("overlap > 0 needs pieces >= 2 and periodic transmission (silence = None): the slow-fault "
+                         "analysis has no decrease for the relative trigger")
+    if couple is not None and not (isinstance(couple, (int, float)) and not isinstance(couple, bool) and couple >= 1.0):
+        raise ValueError(f"couple = {couple!r} (the factor between neighbouring pieces' Lyapunov matrices) must be >= 1")
     certs = []
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in cores:
+        ra, rb = round(max(lo, a - overlap), 12), round(min(hi, b + overlap), 12)
+        near = (certs[-1].lyapunov_matrices, float(couple)) if couple is not None and certs else None
         try:
-            certs.append(certify_receiver(ctrl, problem, output, rho_range=(float(a), float(b)), **kwargs))
+            try:
+                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), near=near, **kwargs))
+                certs[-1].info["coupled"] = near is not None
+            except DesignError:
+                if near is None:
+                    raise
+                # the coupling only steers the solver (slow_fault measures the ratio it got): try without
+                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), **kwargs))
+                certs[-1].info["coupled"] = False
         except DesignError as err:
-            raise type(err)(f"piece rho in [{a:g}, {b:g}] of {pieces}: {err}") from err
+            raise type(err)(f"piece rho in [{ra:g}, {rb:g}] of {pieces}: {err}") from err
     worst = max(certs, key=lambda c: c.ratio)
     if pieces == 1:
         return worst
@@ -615,6 +774,9 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
              f"constant rho in [{lo:g}, {hi:g}] (and every rho path inside one of {pieces} equal pieces), "
              f"and {trig}: exponentially stable, and the RMS of {output} is at most {worst.rms_bound:.6g} "
              f"({worst.ratio:.4f} x passive)")
+    slow = slow_fault(certs, cores, float(overlap), ctrl.T, rate) if overlap > 0 else None
+    if slow is not None and slow["proven"]:
+        claim += f"; and {slow['claim']} (not the RMS bound: that is for one piece at a time)"
     statuses = sorted({c.status for c in certs})
     return ReceiverCertificate(
         proven=all(c.proven for c in certs), output=output, ms_bound=worst.ms_bound,
@@ -623,5 +785,9 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
         min_margin=min(c.min_margin for c in certs), solve_s=sum(c.solve_s for c in certs),
         status="/".join(statuses),
         info={**{k: v for k, v in worst.info.items() if k != "rho_range"}, "rho_range": [lo, hi],
-              "fault": "constant", "pieces": [dict(rho_range=c.info["rho_range"], ratio=c.ratio,
-                                                   status=c.status, solve_s=c.solve_s) for c in certs]})
+              "fault": "constant" if slow is None else "constant, or slow (slow_fault)",
+              "pieces": [dict(rho_range=c.info["rho_range"], ratio=c.ratio, status=c.status, solve_s=c.solve_s,
+                              decay_per_tick=c.info["decay_per_tick"], coupled=c.info["coupled"])
+                         for c in certs],
+              **({"slow_fault": slow} if slow is not None else {})},
+        pieces=certs)
