@@ -49,10 +49,15 @@ ap.add_argument("--coordinates", default="error", help="error ([xhat; xbar - xha
 ap.add_argument("--force-scale", type=float, default=None, help="robust variant: extra LQR weight 1/F0^2 [N]")
 ap.add_argument("--pieces", type=int, default=1, help="prove rho in [R, 1] in K equal pieces (constant rho)")
 ap.add_argument("--overlap", type=float, default=0.0, help="widen each piece by this much (slow-fault certificate)")
-ap.add_argument("--decay", type=float, default=1.0, help="ask each piece for V' <= decay V per tick")
+ap.add_argument("--decay", default="1.0", help="ask each piece for V' <= decay V per tick (comma-separated: "
+                                             "tried in order until one solves)")
 ap.add_argument("--couple", type=float, default=None, help="hold neighbouring pieces within this factor")
 ap.add_argument("--rate", type=float, default=None, help="a rate of change of rho to check [1/s]")
 a = ap.parse_args()
+try:
+    decays = tuple(float(v) for v in a.decay.split(","))
+except ValueError:
+    ap.error(f"--decay {a.decay!r}: a number in (0, 1] or a comma-separated list of them")
 
 bp = load_problem(a.problem)
 design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_travel,
@@ -70,11 +75,11 @@ try:
     out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
                                                  pieces=a.pieces, lyapunov=a.lyapunov,
                                                  coordinates=a.coordinates, overlap=a.overlap, rate=a.rate,
-                                                 couple=a.couple, decay=a.decay).to_dict()
-except (DesignError, ValueError) as err:
-    if isinstance(err, ValueError):                 # bad input: the library's message, without a traceback
-        raise SystemExit(f"receiver_certificate.py: {err}")
+                                                 couple=a.couple, decay=decays).to_dict()
+except DesignError as err:                          # infeasible, solver failure, failed re-check
     out["certificate"] = {"proven": False, "error": str(err)}
+except ValueError as err:                           # bad input: the library's message, without a traceback
+    raise SystemExit(f"receiver_certificate.py: {err}")
 if a.silence is None:
     out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
 out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))

@@ -250,6 +250,24 @@ def test_piecewise_certificate_covers_every_constant_rho_and_a_slow_crossing():
         rc.certify_receiver(ctrl, problem, rho_range=(1.0, 1.0), near=(P0, 0.5))
 
 
+def test_asked_decay_is_proven_and_costs_bound():
+    # V' <= decay V - cost: the decrease re-measured from the proven matrices is at most the one asked,
+    # at least the loop's own (spectral radius squared per tick), and the bound cannot fall below the
+    # one without the demand (a smaller feasible set)
+    problem = dataclasses.replace(SMALL, delay_max=SMALL.delay_min)
+    ctrl = TimeStampedLQG.from_bound(problem, gain="stationary", filter_effectiveness=0.9)
+    try:
+        free = rc.certify_receiver(ctrl, problem, rho_range=(0.8, 0.8), margin=1e-6)
+        fast = rc.certify_receiver(ctrl, problem, rho_range=(0.8, 0.8), margin=1e-6, decay=0.998)
+    except DesignError as err:                      # the solver's known fragility, not a wrong bound
+        pytest.xfail(f"Clarabel did not solve here: {err}")
+    lp = rc.closed_loop(ctrl, problem, "wk")
+    r2 = _cycle_radius(lp, 0.8, 2) ** 2
+    assert r2 * (1 - 1e-9) <= fast.info["decay_per_tick"] <= 0.998 + 1e-9
+    assert free.info["decay_per_tick"] >= r2 * (1 - 1e-9)
+    assert fast.ratio >= free.ratio * (1 - 1e-6)
+
+
 def test_unstable_loop_is_refused():
     ctrl = TimeStampedLQG.from_bound(SMALL, gain="stationary", filter_effectiveness=0.8)
     wild = dataclasses.replace(ctrl, L=40.0 * ctrl.L)

@@ -710,7 +710,7 @@ def slow_fault(certs, cores, overlap: float, T: float, rate: float | None = None
 
 def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 4,
                             overlap: float = 0.0, rate: float | None = None, couple: float | None = None,
-                            **kwargs) -> ReceiverCertificate:
+                            decay=1.0, **kwargs) -> ReceiverCertificate:
     """Prove a bound for every *constant* effectiveness in ``rho_range``, one LMI per piece.
 
     ``rho_range`` [dimensionless] is cut into ``pieces`` equal intervals ``[a_i, b_i]``, and
@@ -728,8 +728,11 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     which a path that crosses pieces is still proven exponentially stable, and with ``rate`` [1/s] a
     mean-square bound at that rate. Periodic transmission only (no ``silence``). ``couple`` (a factor
     >= 1) solves the pieces in order, each held within that factor of the previous one's Lyapunov
-    matrices (``near`` of :func:`certify_receiver`), and ``decay`` (in ``kwargs``) asks each piece for a
-    decrease per tick: both shorten the dwell time :func:`slow_fault` proves.
+    matrices (``near`` of :func:`certify_receiver`), and ``decay`` asks each piece for a decrease per
+    tick (a number, or several tried in order until one solves: Clarabel may fail at one and solve the
+    next): both shorten the dwell time :func:`slow_fault` proves. Both only steer the solver: a piece
+    whose coupled solve fails is solved uncoupled, and :func:`slow_fault` measures the decrease and the
+    ratios the pieces got.
     """
     from ..design.errors import DesignError
 
@@ -749,22 +752,23 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
                          "analysis has no decrease for the relative trigger")
     if couple is not None and not (isinstance(couple, (int, float)) and not isinstance(couple, bool) and couple >= 1.0):
         raise ValueError(f"couple = {couple!r} (the factor between neighbouring pieces' Lyapunov matrices) must be >= 1")
+    decays = tuple(decay) if isinstance(decay, (tuple, list)) else (decay,)
+    if not decays:
+        raise ValueError("decay: give a number in (0, 1] or a non-empty sequence of them")
     certs = []
     for a, b in cores:
         ra, rb = round(max(lo, a - overlap), 12), round(min(hi, b + overlap), 12)
         near = (certs[-1].lyapunov_matrices, float(couple)) if couple is not None and certs else None
-        try:
+        attempts = [(d, nr) for d in decays for nr in ((near, None) if near is not None else (None,))]
+        for i, (d, nr) in enumerate(attempts):
             try:
-                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), near=near, **kwargs))
-                certs[-1].info["coupled"] = near is not None
-            except DesignError:
-                if near is None:
-                    raise
-                # the coupling only steers the solver (slow_fault measures the ratio it got): try without
-                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), **kwargs))
-                certs[-1].info["coupled"] = False
-        except DesignError as err:
-            raise type(err)(f"piece rho in [{ra:g}, {rb:g}] of {pieces}: {err}") from err
+                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), near=nr, decay=d, **kwargs))
+            except DesignError as err:
+                if i + 1 == len(attempts):
+                    raise type(err)(f"piece rho in [{ra:g}, {rb:g}] of {pieces}: {err}") from err
+                continue
+            certs[-1].info.update(coupled=nr is not None, decay_asked=d)
+            break
     worst = max(certs, key=lambda c: c.ratio)
     if pieces == 1:
         return worst
@@ -787,7 +791,8 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
         info={**{k: v for k, v in worst.info.items() if k != "rho_range"}, "rho_range": [lo, hi],
               "fault": "constant" if slow is None else "constant, or slow (slow_fault)",
               "pieces": [dict(rho_range=c.info["rho_range"], ratio=c.ratio, status=c.status, solve_s=c.solve_s,
-                              decay_per_tick=c.info["decay_per_tick"], coupled=c.info["coupled"])
+                              decay_per_tick=c.info["decay_per_tick"], decay_asked=c.info["decay_asked"],
+                              coupled=c.info["coupled"])
                          for c in certs],
               **({"slow_fault": slow} if slow is not None else {})},
         pieces=certs)
