@@ -236,6 +236,17 @@ def test_piecewise_certificate_covers_every_constant_rho_and_a_slow_crossing():
     assert sf["max_rate_per_s"] == pytest.approx(2 * 0.02 / (D * lp.T))
     assert sf["rate"]["covered"] == (0.06 <= sf["max_rate_per_s"])
     assert "exponentially stable" in sf["claim"]
+    # along one slow path crossing the overlap [0.88, 0.92] eight times: the guaranteed mean square
+    # (from the certificate's plain data) is at least that of a noisy run of the switched loop on it
+    n_t = 40000
+    path = 0.9 + 0.08 * np.sin(2 * np.pi * np.arange(n_t) / 10000.0)
+    pb = rc.path_bound(cert.to_dict(), path, lp.N)
+    assert pb["changes"] == 8 and pb["ratio"] >= min(p["ratio"] for p in cert.info["pieces"])
+    ms_sim = rc.simulate_switched(lp, (modes, trans), n_t, lambda k: path[k], lambda g, o: o[0], seed=3,
+                                  warmup=0)[2]
+    assert ms_sim <= pb["ms_bound"]
+    with pytest.raises(ValueError, match="overlap"):
+        rc.path_bound(cert.to_dict(), np.array([0.8, 1.0]), lp.N)
     with pytest.raises(ValueError, match="pieces"):
         rc.certify_receiver_pieces(ctrl, problem, pieces=0)
     with pytest.raises(ValueError, match="rho_range"):

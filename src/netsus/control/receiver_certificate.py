@@ -82,7 +82,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
-           "certify_receiver_pieces", "slow_fault",
+           "certify_receiver_pieces", "slow_fault", "path_bound",
            "simulate_switched", "noise_factor", "tick_map"]
 
 
@@ -706,6 +706,73 @@ def slow_fault(certs, cores, overlap: float, T: float, rate: float | None = None
             ms = c0.info["cost_unit"] * per_tick / T + c0.info["noise_int"] / T
             out["rate"].update(ms_bound=ms, rms_bound=math.sqrt(ms), ratio=math.sqrt(ms) / c0.passive_rms)
     return out
+
+
+def path_bound(cert: dict, rho, ticks_per_sample: int) -> dict:
+    """A guaranteed mean square along one given effectiveness path, from a slow-fault certificate.
+
+    ``cert``: :meth:`ReceiverCertificate.to_dict` of :func:`certify_receiver_pieces` with ``overlap > 0``
+    (plain data: the saved JSON will do); ``rho``: rho per controller tick [dimensionless], the steps
+    at most the overlap; ``ticks_per_sample``: ``N``. The pieces are taken with the hysteresis of
+    :func:`slow_fault`. With ``V`` in units of the passive cost per tick, piece ``k`` adds at most
+    ``N cbar_k`` of noise per sample period (``cbar_k`` from its own bound) and at most ``(N - 1)^2 cbar_k``
+    more over a segment that does not end on a period, ``E V`` at a segment's end is at most
+    ``lam_k^L E V_start + N cbar_k (1 / (1 - lam_k^N) + 1)``, a change ``k -> l`` costs at most
+    ``(mu_kl - 1)^+ E V`` and starts the next segment at ``mu_kl E V``. Summed from ``xi_0 = 0`` over the
+    path: ``E sum cost <= sum noise + sum changes``, for every FIFO delay pattern (periodic transmission).
+    Returns the bound (``ms_bound``, ``rms_bound``, ``ratio`` to passive), the number of piece changes and
+    the horizon [s]. Raises ``ValueError`` if a step exceeds the overlap or jumps past a neighbour.
+    """
+    sf = cert.get("slow_fault")
+    if not sf:
+        raise ValueError("path_bound needs a certify_receiver_pieces certificate with overlap > 0 (key slow_fault)")
+    N = int(ticks_per_sample)
+    if N < 1:
+        raise ValueError(f"ticks_per_sample = {ticks_per_sample!r} must be an integer >= 1")
+    rho = np.asarray(rho, float)
+    if rho.ndim != 1 or rho.size < 2 or not np.all(np.isfinite(rho)):
+        raise ValueError("rho: a 1-d array of at least two finite values, one per controller tick")
+    eta, T = float(sf["overlap"]), float(sf["tick_s"])
+    lo, hi = cert["rho_range"]
+    ranges = [tuple(p["rho_range"]) for p in cert["pieces"]]
+    cores = [(a if a <= lo + 1e-12 else round(a + eta, 12), b if b >= hi - 1e-12 else round(b - eta, 12))
+             for a, b in ranges]
+    if rho.min() < lo - 1e-12 or rho.max() > hi + 1e-12:
+        raise ValueError(f"rho leaves the certified range [{lo:g}, {hi:g}] ({rho.min():g} .. {rho.max():g})")
+    lam = [float(v) for v in sf["decay_per_piece"]]
+    mu = {}
+    for e in sf["edges"]:
+        k, l = e["pieces"]
+        mu[(k, l)], mu[(l, k)] = float(e["mu_up"]), float(e["mu_down"])
+    cu, nint, pas = float(cert["cost_unit"]), float(cert["noise_int"]), float(cert["passive_rms"])
+    cbar = [max(((p["ratio"] * pas) ** 2 - nint / T) * T / cu, 0.0) for p in cert["pieces"]]
+
+    def core_of(r):
+        return next(k for k, (a, b) in enumerate(cores) if a - 1e-12 <= r <= b + 1e-12)
+
+    def inside(k, r):
+        return ranges[k][0] - 1e-12 <= r <= ranges[k][1] + 1e-12
+
+    k, L, v0, noise, jumps, changes = core_of(rho[0]), 1, 0.0, 0.0, 0.0, 0
+    for n in range(1, rho.size):
+        if inside(k, rho[n - 1]) and inside(k, rho[n]):
+            L += 1
+            continue
+        l = core_of(rho[n])
+        if (k, l) not in mu or not inside(l, rho[n - 1]):
+            raise ValueError(f"rho moves from {rho[n - 1]:g} to {rho[n]:g} at tick {n}: more than the overlap "
+                             f"{eta:g} in one tick, or past a neighbouring piece; outside the slow-fault claim")
+        noise += (L + (N - 1) ** 2) * cbar[k]
+        v_end = lam[k] ** L * v0 + N * cbar[k] * (1.0 / (1.0 - lam[k] ** N) + 1.0)
+        jumps += max(mu[(k, l)] - 1.0, 0.0) * v_end
+        v0, k, L, changes = mu[(k, l)] * v_end, l, 1, changes + 1
+    noise += (L + (N - 1) ** 2) * cbar[k]
+    ms = cu * (noise + jumps) / (rho.size * T) + nint / T
+    return {"ms_bound": ms, "rms_bound": math.sqrt(ms), "ratio": math.sqrt(ms) / pas, "changes": changes,
+            "horizon_s": rho.size * T, "output": cert.get("output"),
+            "claim": (f"along this rho path ({changes} piece changes in {rho.size * T:g} s), for every FIFO delay "
+                      f"pattern and periodic transmission: the mean square of {cert.get('output')} from rest is at "
+                      f"most {ms:.6g} ({math.sqrt(ms) / pas:.4f} x passive RMS)")}
 
 
 def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 4,
