@@ -71,7 +71,8 @@ At ``rho = rho_f`` with every sample sent the exact worst case is known without 
 **A slowly moving fault** (:func:`slow_fault`, ``docs/bound.md`` section 11): with overlapping pieces,
 a decrease per tick asked of each (``decay``) and neighbouring pieces' Lyapunov matrices held close
 (``couple``), a dwell-time argument proves exponential stability for every rho path whose rate of change
-is below a computed bound, and a (looser) mean-square bound at a given rate.
+is below a computed bound, and a (looser) mean-square bound at a given rate; :func:`path_bound` gives
+the mean square along one given path (the paper's rho(t)) from the certificate's plain data.
 """
 from __future__ import annotations
 
