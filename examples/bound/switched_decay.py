@@ -8,19 +8,29 @@ start, for rho = 0.6 + 0.4 sin(w t) at each rate (two seeds, random FIFO deliver
 0.2 / 1 every tick (random, always-early and always-late delivery). Prints |xi| / |xi_0| at 1, 11, ..., 51 s. A
 check of what the certificate claims, not a proof.
 """
-import dataclasses, sys, math, json
+import dataclasses
+import json
+import math
+import sys
+
 import numpy as np
+
 from netsus.bound import load_problem
 from netsus.control import receiver_certificate as rc
 from netsus.control.timestamped import TimeStampedLQG
+
+try:
+    rates = [float(v) for v in sys.argv[1].split(",")]
+except (IndexError, ValueError):
+    raise SystemExit("switched_decay.py RATES: a comma-separated list of rates of change of rho [1/s], e.g. 0.06,0.2")
 bp = load_problem("examples/bound/paper_network.toml")
 design = dataclasses.replace(bp, budget_travel=0.994, budget_tyre=0.9975)
 ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=0.6, force_scale=600)
 lp = rc.closed_loop(ctrl, bp)
 modes, trans = rc.automaton(lp.N, bp.delay_ticks(bp.delay_min), bp.delay_ticks(bp.delay_max), False)
-by = {}
-for t in trans:
-    by.setdefault(t.src, []).append(t)
+by = rc.by_source(trans)
+
+
 def run(rho, ticks, seed, choose="random"):
     rng = np.random.default_rng(seed)
     mode = rc.Mode(0, ())
@@ -37,12 +47,10 @@ def run(rho, ticks, seed, choose="random"):
         if k % 400 == 399:
             norms.append(float(np.linalg.norm(xi) / n0))
     return norms
+
+
 T = lp.T
 out = {}
-try:
-    rates = [float(v) for v in sys.argv[1].split(",")]
-except (IndexError, ValueError):
-    raise SystemExit("switched_decay.py RATES: a comma-separated list of rates of change of rho [1/s], e.g. 0.06,0.2")
 for nu in rates:
     w = nu / 0.4
     for seed in (1, 2):

@@ -173,9 +173,7 @@ def test_interval_certificate_bounds_every_simulated_pattern():
 
 def _cycle_radius(lp, rho, d):
     """Spectral radius per tick of the constant-delay loop (the product of one sample period's tick maps)."""
-    by = {}
-    for t in rc.automaton(lp.N, d, d, False)[1]:
-        by.setdefault(t.src, []).append(t)
+    by = rc.by_source(rc.automaton(lp.N, d, d, False)[1])
     mode = rc.Mode(0, ())
     for _ in range(3 * lp.N):
         mode = by[mode][0].dst

@@ -84,7 +84,7 @@ import numpy as np
 
 __all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
            "certify_receiver_pieces", "slow_fault", "path_bound",
-           "simulate_switched", "noise_factor", "tick_map"]
+           "simulate_switched", "noise_factor", "tick_map", "by_source"]
 
 
 @dataclass(frozen=True)
@@ -257,8 +257,8 @@ def tick_map(lp: _Loop, tr: Transition, rho_s: float, rho_t: float):
     return A, F, y, extra, u
 
 
-def _by_source(trans) -> dict:
-    """The transitions out of each mode."""
+def by_source(trans) -> dict:
+    """The transitions out of each mode: ``{mode: [transitions]}``."""
     out: dict = {}
     for t in trans:
         out.setdefault(t.src, []).append(t)
@@ -280,7 +280,7 @@ def simulate_switched(lp: _Loop, modes_trans, ticks: int, rho, choose, seed: int
     the force per tick [N], the transitions taken and the mean square of the loop's cost output
     over the ticks after ``warmup`` (``sum |F zeta|^2 / (ticks T) + n_z / T``).
     """
-    by_src = _by_source(modes_trans[1])
+    by_src = by_source(modes_trans[1])
     rng = np.random.default_rng(seed)
     Gv = noise_factor(lp.Qd)
     mode = Mode(0, ())
@@ -358,7 +358,7 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
     """Coordinate scales (RMS of each state in a random-pattern run) for the solver's conditioning:
     ``[xbar (n); xhat (n); xbar - xhat (n); innovations (1)]``."""
     n = lp.n
-    by_src = _by_source(mt[1])
+    by_src = by_source(mt[1])
     rng = np.random.default_rng(1)
     Gv = noise_factor(lp.Qd)
     mode, xi = Mode(0, ()), np.zeros(lp.dim(Mode(0, ())))
@@ -610,7 +610,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         raise SolverError(f"receiver certificate: solver status {status!r}; no bound is proven for {where}")
     Pv, gv, margins, failures = check()
     raise_on_failures(failures, "receiver certificate")
-    decay = _decay(blocks, Pv, lp) if eps == 0 else None
+    lam_proven = _decay(blocks, Pv, lp) if eps == 0 else None
     tq = np.zeros(lp.N)
     for md in modes:
         tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:2 * n, :2 * n] @ Qs[md])))
@@ -628,7 +628,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
                                status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi],
                                                     "lyapunov": lyapunov, "coordinates": coordinates,
-                                                    "silence": ctrl.silence, "decay_per_tick": decay,
+                                                    "silence": ctrl.silence, "decay_per_tick": lam_proven,
                                                     "noise_per_phase": tq.tolist(), "sensor_noise_term": gv * Rs,
                                                     "cost_unit": cn, "noise_int": lp.noise_int},
                                lyapunov_matrices={md: S(md).T @ Pv[md] @ S(md) for md in modes})
@@ -736,8 +736,7 @@ def path_bound(cert: dict, rho, ticks_per_sample: int) -> dict:
     eta, T = float(sf["overlap"]), float(sf["tick_s"])
     lo, hi = cert["rho_range"]
     ranges = [tuple(p["rho_range"]) for p in cert["pieces"]]
-    cores = [(a if a <= lo + 1e-12 else round(a + eta, 12), b if b >= hi - 1e-12 else round(b - eta, 12))
-             for a, b in ranges]
+    cores = _piece_cores(float(lo), float(hi), len(ranges))
     if rho.min() < lo - 1e-12 or rho.max() > hi + 1e-12:
         raise ValueError(f"rho leaves the certified range [{lo:g}, {hi:g}] ({rho.min():g} .. {rho.max():g})")
     lam = [float(v) for v in sf["decay_per_piece"]]
@@ -776,6 +775,13 @@ def path_bound(cert: dict, rho, ticks_per_sample: int) -> dict:
                       f"most {ms:.6g} ({math.sqrt(ms) / pas:.4f} x passive RMS)")}
 
 
+def _piece_cores(lo: float, hi: float, pieces: int) -> list[tuple[float, float]]:
+    """``pieces`` equal pieces of ``[lo, hi]``, edges rounded (0.3, not 0.30000000000000004)."""
+    edges = np.round(np.linspace(lo, hi, int(pieces) + 1), 12)
+    edges[0], edges[-1] = lo, hi
+    return [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
 def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 4,
                             overlap: float = 0.0, rate: float | None = None, couple: float | None = None,
                             decay=1.0, **kwargs) -> ReceiverCertificate:
@@ -809,9 +815,7 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
-    edges = np.round(np.linspace(lo, hi, int(pieces) + 1), 12)     # 0.3, not 0.30000000000000004
-    edges[0], edges[-1] = lo, hi
-    cores = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])]
+    cores = _piece_cores(lo, hi, pieces)
     if isinstance(overlap, bool) or not isinstance(overlap, (int, float)) or not (0.0 <= overlap <= 0.5 * (hi - lo) / pieces):
         raise ValueError(f"overlap = {overlap!r} (dimensionless rho) must be in [0, {0.5 * (hi - lo) / pieces:g}], "
                          f"at most half a piece")
