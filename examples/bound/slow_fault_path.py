@@ -24,8 +24,11 @@ ap.add_argument("--omega", type=float, default=0.2, help="[rad/s]")
 ap.add_argument("--duration", type=float, default=1000.0, help="[s]")
 ap.add_argument("--ticks-per-sample", type=int, default=8, help="N (paper network: 20 ms / 2.5 ms = 8)")
 a = ap.parse_args()
-with open(a.certificate) as f:
-    doc = json.load(f)
+try:
+    with open(a.certificate) as f:
+        doc = json.load(f)
+except (OSError, json.JSONDecodeError) as err:
+    raise SystemExit(f"slow_fault_path.py: cannot read the certificate {a.certificate!r}: {err}")
 cert = doc.get("certificate", doc)
 if not cert.get("proven"):
     raise SystemExit(f"slow_fault_path.py: {a.certificate} holds no proven certificate")
