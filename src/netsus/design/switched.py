@@ -153,7 +153,8 @@ from ._sdp import LmiCheck, raise_on_failures, recheck, solve_problem
 from .errors import InfeasibleError, SolverError
 
 __all__ = ["SwitchedModel", "switched_model", "SwitchedCertificate", "certify_switched", "passive_sampled_gain",
-           "constant_delay_modes", "run_modes", "output_energy_factor", "age_graph", "age_slots", "admissible_ages",
+           "constant_delay_modes", "run_modes", "output_energy_factor", "tick_energy_rows", "age_graph", "age_slots",
+           "admissible_ages",
            "random_age_walk", "periodic_sequence_gain", "held_ages", "LYAPUNOV_KINDS"]
 
 
@@ -165,22 +166,48 @@ def _psd_sqrt_rows(M: np.ndarray, rtol: float = 1e-13) -> np.ndarray:
     return (V[:, keep] * np.sqrt(ev[keep])).T
 
 
-def output_energy_factor(A, B, B1, Cz, Dz, dt: float) -> np.ndarray:
-    """``L0`` with ``int_0^dt z'z = |L0 [x; uf; w]|^2`` for ``z = Cz x + Dz uf``, uf and w held.
+def output_energy_factor(A, B, B1, Cz, Dz, dt: float, Dw=None) -> np.ndarray:
+    """``L0`` with ``int_0^dt z'z = |L0 [x; uf; w]|^2`` for ``z = Cz x + Dz uf + Dw w``, uf and w held.
 
-    Van Loan (1978): with ``F = [[A, B, B1], [0, 0, 0]]`` and ``H = [Cz, Dz, 0]``,
+    Van Loan (1978): with ``F = [[A, B, B1], [0, 0, 0]]`` and ``H = [Cz, Dz, Dw]`` (``Dw`` 0 unless given),
     ``M0 = int_0^dt e^{F' t} H' H e^{F t} dt`` is the (2,2) block product of
     ``expm([[-F', H'H], [0, F]] dt)``.
     """
     n, m = A.shape[0], 2
     F = np.zeros((n + m, n + m))
     F[:n, :n], F[:n, n], F[:n, n + 1] = A, np.ravel(B), np.ravel(B1)
-    H = np.hstack([np.atleast_2d(Cz), np.atleast_2d(Dz).reshape(-1, 1), np.zeros((np.atleast_2d(Cz).shape[0], 1))])
+    rz = np.atleast_2d(Cz).shape[0]
+    Dw = np.zeros((rz, 1)) if Dw is None else np.asarray(Dw, float).reshape(rz, 1)
+    H = np.hstack([np.atleast_2d(Cz), np.atleast_2d(Dz).reshape(-1, 1), Dw])
     Q = H.T @ H
     k = n + m
     E = scipy.linalg.expm(np.block([[-F.T, Q], [np.zeros((k, k)), F]]) * dt)
     M0 = E[k:, k:].T @ E[:k, k:]
     return _psd_sqrt_rows(M0)
+
+
+def tick_energy_rows(A, B, B1, Cz, Dz, dt: float, S: int, Dw=None, with_step: bool = False):
+    """``L`` with ``int_tick z'z dt = |L [x; uf; w_1 .. w_S]|^2`` over one tick of ``S`` sub-steps of ``dt``
+    (``uf`` held over the tick, ``w_s`` over sub-step ``s``), ``z = Cz x + Dz uf + Dw w``: the sub-steps'
+    :func:`output_energy_factor` composed with the exact ZOH steps (``discretise_plant``). With
+    ``with_step`` also the tick map ``(Phi, Gu, Gw)``: ``x+ = Phi x + Gu uf + Gw w``."""
+    npl = A.shape[0]
+    Phs, Gus, Gws = discretise_plant(A, B, B1, dt)
+    L0 = output_energy_factor(A, B, B1, Cz, Dz, dt, Dw)      # rows x (npl + 2)
+    # compose the S sub-steps: x_s = Fx[s] x + Fu[s] uf + Fw[s] w
+    Fx, Fu, Fw = np.eye(npl), np.zeros(npl), np.zeros((npl, S))
+    rows = []
+    for s in range(S):
+        Ls = np.zeros((L0.shape[0], npl + 1 + S))
+        Ls[:, :npl] = L0[:, :npl] @ Fx
+        Ls[:, npl] = L0[:, :npl] @ Fu + L0[:, npl]
+        Ls[:, npl + 1:] = L0[:, :npl] @ Fw
+        Ls[:, npl + 1 + s] += L0[:, npl + 1]
+        rows.append(Ls)
+        Fx, Fu, Fw = Phs @ Fx, Phs @ Fu + Gus, Phs @ Fw
+        Fw[:, s] += Gws
+    L = _psd_sqrt_rows(sum(R.T @ R for R in rows))
+    return (L, (Fx, Fu, Fw)) if with_step else L
 
 
 @dataclass(frozen=True)
@@ -269,22 +296,7 @@ def switched_model(problem, controller: ControllerMatrices | None, *, max_missed
     if controller.has_delay_term:
         raise ValueError("the switched certificate takes controllers without the delayed-state term B_delay")
     dt = T / S
-    Phs, Gus, Gws = discretise_plant(A, B, B1, dt)
-    L0 = output_energy_factor(A, B, B1, Cz, Dz, dt)          # rows x (npl + 2)
-    # compose the S sub-steps: x_s = Fx[s] x + Fu[s] uf + Fw[s] w
-    Fx, Fu, Fw = np.eye(npl), np.zeros(npl), np.zeros((npl, S))
-    rows = []
-    for s in range(S):
-        Ls = np.zeros((L0.shape[0], npl + 1 + S))
-        Ls[:, :npl] = L0[:, :npl] @ Fx
-        Ls[:, npl] = L0[:, :npl] @ Fu + L0[:, npl]
-        Ls[:, npl + 1:] = L0[:, :npl] @ Fw
-        Ls[:, npl + 1 + s] += L0[:, npl + 1]
-        rows.append(Ls)
-        Fx, Fu, Fw = Phs @ Fx, Phs @ Fu + Gus, Phs @ Fw
-        Fw[:, s] += Gws
-    Lfull = _psd_sqrt_rows(sum(R.T @ R for R in rows))       # |Lfull [x; uf; w]|^2 = energy over the tick
-    Phi, Gu, Gw = Fx, Fu, Fw                                   # one tick: x+ = Phi x + Gu uf + Gw w
+    Lfull, (Phi, Gu, Gw) = tick_energy_rows(A, B, B1, Cz, Dz, dt, S, with_step=True)
     n = npl + nc + 1 + K
     ix, ic, iu, ib = slice(0, npl), slice(npl, npl + nc), npl + nc, npl + nc + 1
     I = np.eye(n)
