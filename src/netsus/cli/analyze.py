@@ -1,8 +1,12 @@
-"""``netsus analyze CONTROLLER.json --problem PROBLEM.toml [--json] [--out CERT.json]``.
+"""``netsus analyze CONTROLLER.json --problem PROBLEM.toml [--json] [--out CERT.json] [--random-delay]``.
 
 Runs Theorem 1 (rebuilt, controller fixed) and the independent checks
 (``netsus.design.analyze``) on any controller file -- one written by ``netsus design`` or
 ``examples/paper/printed_controller.json`` -- and prints (or writes) its certificate.
+``--random-delay`` adds the exact long-run Wk, RMS travel and RMS tyre load against passive for
+delays independent and uniform on the network's interval (FIFO, every sample sent) at the ends of
+the effectiveness interval (:func:`netsus.control.random_delay.random_delay_rows`; a fixed controller
+only); key ``random_delay`` of the JSON summary.
 """
 from __future__ import annotations
 
@@ -23,16 +27,27 @@ def run(args) -> int:
     method = controller.info.get("method")
     info = {"status": "analysed", "gamma": controller.info.get("gamma")}
     cert = make_certificate(controller, problem, method=method, report=report, design_info=info)
+    rows = None
+    if args.random_delay:
+        from ..control.random_delay import random_delay_rows
+
+        rows = random_delay_rows(problem, controller)
     if args.out:
         write_certificate(args.out, cert)
     if args.json:
-        print(json.dumps(summary(cert, args.out)))
+        out = summary(cert, args.out)
+        if rows is not None:
+            out["random_delay"] = rows
+        print(json.dumps(out))
     else:
         print(f"controller: {controller.name} ({args.controller})")
         for a in cert["assumptions"]:
             print(f"assumption: {a}")
         for line in summary_lines(cert):
             print(line)
+        for r in rows or ():
+            print(f"random delay (exact, periodic transmission), rho = {r['rho']:g}: Wk {r['wk_improvement_pct']:+.3f} % "
+                  f"vs passive, RMS travel {r['travel_ratio']:.4f}, RMS tyre load {r['tyre_ratio']:.4f} x passive")
     return 0
 
 
@@ -44,4 +59,6 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print a machine-readable summary on stdout")
     p.add_argument("--out", metavar="CERT.json", help="write the certificate here")
     p.add_argument("--no-theorem1", action="store_true", help="skip the Theorem-1 SDP")
+    p.add_argument("--random-delay", action="store_true",
+                   help="exact Wk / travel / tyre load for independent uniform delays at the ends of the rho interval")
     p.set_defaults(func=run)
