@@ -1,8 +1,10 @@
 """Direct fixed-order DOFC tuning on the exact sampled-data cost (issue 4, docs/design-sound-direct.md).
 
     python examples/sound/direct.py diagnose                      # the diagnosis table (about 1 min)
-    python examples/sound/direct.py tune ORDER OUT.json [MAXITER [KMAX]]  # LTI-LQG start (d = d_m), SLSQP;
-                                      # KMAX: |K| <= KMAX N/(m/s^2) at 0, 0.05, 0.1 Hz
+    python examples/sound/direct.py tune ORDER OUT.json [MAXITER [KMAX [NOISE]]]  # LTI-LQG start (d = d_m), SLSQP;
+                                      # KMAX: |K| <= KMAX N/(m/s^2) at 0, 0.05, 0.1 Hz; NOISE: white noise on
+                                      # every sample in the cost [(m/s^2)^2] (0.17 stands for the random delays'
+                                      # jitter in the travel, docs/design-sound-direct.md, "Random delays, exactly")
     python examples/sound/direct.py retune CTRL.json TRAVEL OUT.json [MAXITER [KMAX]]  # SLSQP warm-started
                                       # from CTRL.json with the RMS travel budget TRAVEL x passive (default 150, 1000)
     python examples/sound/direct.py check CTRL.json                # exact table: 9 rho x every delay tick
@@ -91,12 +93,13 @@ def diagnose():
                   + (f"  [{100 * s['worst_wk_pct'] / B:.0f} %]" if s["stable"] else ""))
 
 
-def tune(order, out, maxiter=300, kmax=None):
+def tune(order, out, maxiter=300, kmax=None, noise=0.0):
     """SLSQP from the LTI LQG (d = d_m, lam_travel = 1.13, V = 0.05) truncated to ``order``; ``kmax``:
-    |K| <= kmax N/(m/s^2) at 0, 0.05 and 0.1 Hz (None: no low-frequency limit)."""
+    |K| <= kmax N/(m/s^2) at 0, 0.05 and 0.1 Hz (None: no low-frequency limit); ``noise`` the cost's sensor
+    variance [(m/s^2)^2] (``DirectCost(sensor_variance=...)``)."""
     P = problem()
     gl = () if kmax is None else tuple((f, kmax) for f in (0.0, 0.05, 0.1))
-    dc = DirectCost(P, margin=0.999, gain_limit=gl)
+    dc = DirectCost(P, margin=0.999, gain_limit=gl, sensor_variance=noise)
     full = lti_lqg(P, min(dc.delays), {"travel": 1.13, "tyre": 0.0}, 0.05)
     M0 = truncate_discrete(*full, order)
     t0 = time.time()
@@ -204,7 +207,7 @@ if __name__ == "__main__":
         diagnose()
     elif cmd == "tune":
         tune(int(sys.argv[2]), sys.argv[3], int(sys.argv[4]) if len(sys.argv) > 4 else 300,
-             float(sys.argv[5]) if len(sys.argv) > 5 else None)
+             float(sys.argv[5]) if len(sys.argv) > 5 else None, float(sys.argv[6]) if len(sys.argv) > 6 else 0.0)
     elif cmd == "check":
         check(sys.argv[2])
     elif cmd == "retune":

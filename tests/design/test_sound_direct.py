@@ -88,3 +88,26 @@ def test_direct_tune_never_worse_than_start(problem, method):
     assert info["cost"] <= info["cost_start"]
     dc.continuous = False        # the result's Nyquist block p I is a real continuous DOFC (d2c_modal)
     assert math.isclose(dc(*c2d(ctrl, T)), info["cost"], rel_tol=1e-9)
+
+
+def test_tune_noise_stands_for_the_random_delay_jitter(problem):
+    """``DirectCost(sensor_variance=0.17)``, averaged over the constant delays, gives the RMS travel that the
+    exact Markov-jump model of independent uniform delays (``control.random_delay``, a different model: the
+    FIFO channel as a chain, the switched sub-step plant) gives for the K_max 1000 controller, within 0.5 %;
+    noise-free it misses the jitter's 5 % (docs/design-sound-direct.md, "Random delays, exactly")."""
+    from netsus.control import DOFController
+    from netsus.control.random_delay import held_loop_mean_squares
+
+    ctrl = DOFController.load("examples/sound/fast_slowfault_k1000.json").vertices[0]
+    exact = held_loop_mean_squares(problem, ctrl, 1.0)["ratio"]["travel"]
+
+    def mean_travel(noise):
+        dc = DirectCost(problem, rhos=(1.0,), sensor_variance=noise)
+        M = c2d(ctrl, dc.T)
+        return np.mean([math.sqrt(dc.mean_squares(*M, 1.0, d)["travel"] / dc.pm["travel"]) for d in dc.delays])
+
+    assert exact > 1.04
+    assert abs(mean_travel(0.17) / exact - 1.0) < 5e-3
+    assert mean_travel(0.0) < exact - 0.05
+    with pytest.raises(ValueError, match="sensor_variance = -1"):
+        DirectCost(problem, sensor_variance=-1.0)

@@ -43,6 +43,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.optimize as so
 
+from .. import _validate
 from ..control import ControllerMatrices, discretise_zoh
 
 __all__ = ["d2c", "c2d", "DirectCost", "direct_tune", "balanced_discrete", "augment", "realisable", "make_realisable", "d2c_modal", "lti_lqg", "truncate_discrete"]
@@ -125,7 +126,7 @@ class DirectCost:
 
     def __init__(self, problem, rhos=(1.0, 0.6, 0.2), delays=None, beta: float = 200.0, mu: float = 1e3,
                  margin: float = 1.0, mode: str = "softmax", continuous: bool = True, gain_limit=(),
-                 pole_limit: float = 0.0, delay_step: int = 1):
+                 pole_limit: float = 0.0, delay_step: int = 1, sensor_variance: float = 0.0):
         from .sound_tune import CostModel
 
         if isinstance(delay_step, bool) or int(delay_step) != delay_step or delay_step < 1:
@@ -157,6 +158,9 @@ class DirectCost:
         self.pole_limit = float(pole_limit)
         if not (math.isfinite(self.pole_limit) and self.pole_limit >= 0.0):
             raise ValueError(f"pole_limit = {pole_limit!r} must be a finite number >= 0 [rad/s]")
+        # sensor_variance [(m/s^2)^2]: white noise added to every sample (bound.lqg.closed_loop_mean_squares);
+        # 0 = the noise-free cost (the default)
+        self.sensor_variance = _validate.nonnegative("sensor_variance", sensor_variance, "(m/s^2)^2")
         self.evaluations = 0
 
     def periodic(self, Ad, Bd, C, rho: float, d: int):
@@ -184,7 +188,7 @@ class DirectCost:
         from ..bound.model import OUTPUTS
 
         self.evaluations += 1
-        ms = closed_loop_mean_squares(self.cm.tick, self.periodic(Ad, Bd, C, rho, d))
+        ms = closed_loop_mean_squares(self.cm.tick, self.periodic(Ad, Bd, C, rho, d), sensor_variance=self.sensor_variance)
         return dict(zip(OUTPUTS, (float(x) for x in ms)))
 
     def table(self, Ad, Bd, C, rhos=None, delays=None) -> list[dict]:
