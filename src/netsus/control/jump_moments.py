@@ -16,9 +16,11 @@ from the present state). The system is mean-square stable when the spectral radi
 ``X = L(X) + forcing`` with ``pi`` the chain's stationary law (for a periodic chain, the law averaged
 over the period: the long-run averages are the same).
 
-:func:`stationary_moments` solves that equation (GMRES on the stacked matrices, then the residual and
-the radius are checked); :func:`path_moments` runs the recursion along a given effectiveness path, the
-maps being polynomial (degree <= 2) in rho.
+:func:`stationary_moments` solves that equation by iterating the recursion from zero (the increments'
+decay gives the radius, the tail left bounds the error; then the residual is checked; GMRES and ARPACK on
+the stacked matrices were tried and were slower on these loops, whose slowest mode decays by about 2.5 %
+per tick); :func:`path_moments` runs the recursion along a given effectiveness path, the maps being
+polynomial (degree <= 2) in rho.
 """
 from __future__ import annotations
 

@@ -150,7 +150,7 @@ import scipy.linalg
 from ..control import ControllerMatrices, DOFController, discretise_zoh
 from ..sim.quarter_car import discretise_plant
 from ._sdp import LmiCheck, raise_on_failures, recheck, solve_problem
-from .errors import InfeasibleError, SolverError
+from .errors import InfeasibleError
 
 __all__ = ["SwitchedModel", "switched_model", "SwitchedCertificate", "certify_switched", "passive_sampled_gain",
            "constant_delay_modes", "run_modes", "output_energy_factor", "tick_energy_rows", "age_graph", "age_slots",
@@ -341,7 +341,6 @@ def constant_delay_modes(model: SwitchedModel, delay_ticks: int, n_ticks: int) -
     d = int(delay_ticks)
     out = np.empty(n_ticks, dtype=int)
     for n in range(n_ticks):
-        k = n % model.N
         l_new = (n - d) // model.N                 # newest sample delivered by tick n
         out[n] = (n // model.N) - l_new            # its buffer slot at this phase
     return out
