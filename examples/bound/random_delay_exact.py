@@ -2,7 +2,8 @@
 
 python examples/bound/random_delay_exact.py dofc PROBLEM.toml CONTROLLER.json --bound BOUND.toml
 python examples/bound/random_delay_exact.py receiver BOUND.toml [--filter-effectiveness 0.6]
-    [--force-scale 600] [--budget-travel 0.994] [--budget-tyre 0.9975]
+    [--force-scale 600] [--force-noise 7] [--filter-sensor-noise 0.5]
+    [--budget-travel 0.994] [--budget-tyre 0.9975]
 common options: [--rhos 1,0.8,0.6,0.4,0.2] [--path] [--json]
 
 Delays independent per packet, uniform on the problem's [delay_min, delay_max], FIFO, every sample sent
@@ -37,6 +38,8 @@ r = sub.add_parser("receiver")
 r.add_argument("problem")
 r.add_argument("--filter-effectiveness", type=float, default=1.0)
 r.add_argument("--force-scale", type=float, default=None, help="[N]")
+r.add_argument("--force-noise", type=float, default=None, help="the filter's force error RMS per tick [N]")
+r.add_argument("--filter-sensor-noise", type=float, default=None, help="the filter's accelerometer noise [m/s^2]")
 r.add_argument("--budget-travel", type=float, default=None)
 r.add_argument("--budget-tyre", type=float, default=None)
 for p in (d, r):
@@ -65,11 +68,13 @@ try:
         from netsus.control.timestamped import TimeStampedLQG
 
         rx = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=a.filter_effectiveness,
-                                       force_scale=a.force_scale)
+                                       force_scale=a.force_scale, force_noise=a.force_noise,
+                                       filter_sensor_noise=a.filter_sensor_noise)
 
         def evaluate(rho):
             return receiver_mean_squares(rx, limit_problem, rho)
-        label = (f"receiver rho_f {a.filter_effectiveness:g}, force_scale {a.force_scale}, design budgets "
+        label = (f"receiver rho_f {a.filter_effectiveness:g}, force_scale {a.force_scale}, force_noise "
+                 f"{a.force_noise}, filter sensor noise {a.filter_sensor_noise}, design budgets "
                  f"{design.budget_travel:g} / {design.budget_tyre:g}")
     if a.kind == "dofc" and len(ctrl.vertices) > 1:
         raise SystemExit("random_delay_exact.py: a rho-scheduled controller needs rho known online; "

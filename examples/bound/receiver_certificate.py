@@ -4,6 +4,7 @@ python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter
                                              [--budget-travel X] [--budget-tyre X] [--silence EPS]
                                              [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
                                              [--coordinates error|estimate] [--force-scale F0]
+                                             [--force-noise FE] [--filter-sensor-noise SN]
                                              [--pieces K [--overlap ETA] [--decay LAM] [--couple MU]
                                               [--rate NU]]
 
@@ -47,6 +48,10 @@ ap.add_argument("--lyapunov", default="phase")
 ap.add_argument("--output", default="wk")
 ap.add_argument("--coordinates", default="error", help="error ([xhat; xbar - xhat; r], default) or estimate")
 ap.add_argument("--force-scale", type=float, default=None, help="robust variant: extra LQR weight 1/F0^2 [N]")
+ap.add_argument("--filter-sensor-noise", type=float, default=None,
+                help="the accelerometer noise RMS the filter assumes [m/s^2] (default: the problem's)")
+ap.add_argument("--force-noise", type=float, default=None,
+                help="the filter's model: a white force error of this RMS per tick [N]")
 ap.add_argument("--pieces", type=int, default=1, help="prove rho in [R, 1] in K equal pieces (constant rho)")
 ap.add_argument("--overlap", type=float, default=0.0, help="widen each piece by this much (slow-fault certificate)")
 ap.add_argument("--decay", default="1.0", help="ask each piece for V' <= decay V per tick (comma-separated: "
@@ -64,12 +69,15 @@ design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_trav
                              budget_tyre=a.budget_tyre or bp.budget_tyre)
 try:
     ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=a.filter_effectiveness,
-                                     silence=a.silence, force_scale=a.force_scale)
+                                     silence=a.silence, force_scale=a.force_scale,
+                                     force_noise=a.force_noise,
+                                     filter_sensor_noise=a.filter_sensor_noise)
 except ValueError as err:                           # bad input: the library's message, without a traceback
     raise SystemExit(f"receiver_certificate.py: {err}")
 t0 = time.perf_counter()
 out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence": a.silence,
-                      "force_scale_N": a.force_scale,
+                      "force_scale_N": a.force_scale, "force_noise_N": a.force_noise,
+                      "filter_sensor_noise_m_s2": a.filter_sensor_noise,
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}}}
 try:
     out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
@@ -81,7 +89,8 @@ except DesignError as err:                          # infeasible, solver failure
 except ValueError as err:                           # bad input: the library's message, without a traceback
     raise SystemExit(f"receiver_certificate.py: {err}")
 if a.silence is None:
-    out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
+    out["separation_certificate"] = (certify_separation(ctrl, bp).to_dict() if not (a.force_noise or a.filter_sensor_noise is not None) else
+                                     {"not_applicable": "the filter carries a force noise (--force-noise) or its own sensor noise: it is not the optimal filter of the plant at rho_f, which separation needs"})
 out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))
 out["elapsed_s"] = time.perf_counter() - t0
 print(json.dumps(out, indent=1, default=float))

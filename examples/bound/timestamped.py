@@ -2,7 +2,8 @@
 
 python examples/bound/timestamped.py BOUND.toml [--filter-effectiveness RHO_F] [--gain time_varying|stationary]
                                                 [--budget-travel X] [--budget-tyre X] [--duration S]
-                                                [--silence EPS] [--force-scale F0] [--road-seed N]
+                                                [--silence EPS] [--force-scale F0] [--force-noise FE] [--filter-sensor-noise SN]
+                                                [--road-seed N]
                                                 [--network-seed N] [--online]
 
 Prints JSON (a run whose suspension travel passes 1 m or overflows is reported as ``diverged``): the bound (random-delay limit and its achievable figure),
@@ -15,7 +16,9 @@ transmission) at rho = 1, rho(t) = 0.6 + 0.3 sin(0.2 t) and rho = 0.2, against p
 the online effectiveness estimate of netsus.estimation, the force divided by it). The
 budgets given here replace the problem's for the controller's design only; the report is always
 against passive (budget 1). ``--force-scale F0`` [N]: the robust variant, its LQR gain with an extra
-``1 / F0^2`` weight on the force (TimeStampedLQG.from_bound; docs/bound.md, section 10).
+``1 / F0^2`` weight on the force (TimeStampedLQG.from_bound; docs/bound.md, section 10). ``--force-noise FE``
+[N]: the filter's model carries a white force error of RMS FE per tick; ``--filter-sensor-noise SN``
+[m/s^2]: the accelerometer noise the filter assumes (docs/bound.md, section 13).
 """
 import argparse
 import dataclasses
@@ -43,6 +46,10 @@ ap.add_argument("--budget-travel", type=float, default=None)
 ap.add_argument("--budget-tyre", type=float, default=None)
 ap.add_argument("--force-scale", type=float, default=None,
                 help="robust variant: extra LQR weight 1/F0^2 on the force [N] (default: none)")
+ap.add_argument("--filter-sensor-noise", type=float, default=None,
+                help="the accelerometer noise RMS the filter assumes [m/s^2] (default: the problem's)")
+ap.add_argument("--force-noise", type=float, default=None,
+                help="the filter's model: a white force error of this RMS per tick [N] (default: none)")
 ap.add_argument("--duration", type=float, default=120.0)
 ap.add_argument("--silence", type=float, default=None,
                 help="use unsent samples as y_ref +- SILENCE |y_ref| (e.g. the trigger's epsilon)")
@@ -58,17 +65,21 @@ design = dataclasses.replace(bp, budget_travel=a.budget_travel or bp.budget_trav
 t0 = time.perf_counter()
 try:
     ctrl = TimeStampedLQG.from_bound(design, gain=a.gain, filter_effectiveness=a.filter_effectiveness,
-                                     silence=a.silence, force_scale=a.force_scale)
+                                     silence=a.silence, force_scale=a.force_scale,
+                                     force_noise=a.force_noise,
+                                     filter_sensor_noise=a.filter_sensor_noise)
 except ValueError as err:                           # bad input: the library's message, without a traceback
     raise SystemExit(f"timestamped.py: {err}")
 limit = bound(bp).to_dict()["random_delay"]
 out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "gain": a.gain, "silence": a.silence,
-                      "force_scale_N": a.force_scale,
+                      "force_scale_N": a.force_scale, "force_noise_N": a.force_noise,
+                      "filter_sensor_noise_m_s2": a.filter_sensor_noise,
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}},
        "random_delay_limit_wk_pct": limit["improvement_pct"]["wk"],
        "achievable_wk_pct": limit["achievable"]["improvement_pct"]["wk"]}
 if a.gain == "stationary" and a.silence is None:
-    out["separation_certificate"] = certify_separation(ctrl, bp).to_dict()
+    out["separation_certificate"] = (certify_separation(ctrl, bp).to_dict() if not (a.force_noise or a.filter_sensor_noise is not None) else
+                                     {"not_applicable": "the filter carries a force noise (--force-noise) or its own sensor noise: it is not the optimal filter of the plant at rho_f, which separation needs"})
 out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))
 vehicle = bp.vehicle()
 road = ISO8608Road(road_class="B", speed=20.0, duration=a.duration, seed=a.road_seed)

@@ -53,7 +53,7 @@ simulation, by the covariance formula and by the exact loops at constant delays 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -120,7 +120,9 @@ class TimeStampedLQG:
     @classmethod
     def from_bound(cls, problem, objective: str = "wk", gain: str = "time_varying",
                    filter_effectiveness: float = 1.0, silence: float | None = None,
-                   solution: tuple | None = None, force_scale: float | None = None) -> "TimeStampedLQG":
+                   solution: tuple | None = None, force_scale: float | None = None,
+                   force_noise: float | None = None,
+                   filter_sensor_noise: float | None = None) -> "TimeStampedLQG":
         """The controller of ``problem``'s random-delay achievable figure (a :class:`netsus.bound.BoundProblem`).
 
         ``objective`` "wk" or "rms": what the LQG minimises under the problem's budgets (the gain
@@ -139,10 +141,26 @@ class TimeStampedLQG:
         paper network's receiver loses stability at 15 ms without it: ``docs/bound.md``, section 7);
         the budgets then hold only approximately, and ``info["attained_ms"]`` is the new gain's
         random-delay figure at rho = 1 (:func:`netsus.bound.lqg.separation_mean_squares` on the
-        bound's own filter). Raises ``ValueError`` for ``information = "state"`` (this receiver
-        takes the accelerometer) or a ``force_scale`` that is not a positive number.
+        bound's own filter). ``force_noise`` f_e [N] (optional, >= 0): the filter's model adds a white
+        force error of RMS f_e, constant over each tick, to the applied force (process noise
+        ``f_e^2 Gamma_1 Gamma_1'`` per tick, ``Gamma_1`` the tick's force input at effectiveness 1):
+        the standard input-noise model of an uncertain actuator, here standing for the unknown
+        ``(rho - rho_f) u``. The bound's accelerometer is noise-free (``sensor_noise_rms = 0``), so
+        without it the filter matches the measured acceleration exactly and trusts its force model
+        fully; a few newtons make it rely on the measurements where that model is wrong, which keeps
+        the loop stable at a weak actuator (on the fast network a filter at rho_f = 0.7 is unstable at
+        a constant 7.5 ms delay and rho = 0.2 without it and stable at every constant delay and rho
+        with 7 N; ``docs/bound.md``, section 13). It changes the filter only (``K``, ``P_prior``,
+        ``Qd``), not the gain ``L`` nor ``info["attained_ms"]``. ``filter_sensor_noise`` [m/s^2]
+        (optional, >= 0): the accelerometer noise RMS the filter assumes instead of the problem's
+        ``sensor_noise_rms`` (the plant's noise stays the problem's): the same effect through the
+        measurement (``R``); on the paper network it keeps the RMS travel nearer its budget than
+        ``force_noise`` does at equal robustness (``docs/bound.md``, section 13). Raises
+        ``ValueError`` for ``information = "state"`` (this receiver takes the accelerometer), a
+        ``force_scale`` that is not a positive number or a ``force_noise`` or
+        ``filter_sensor_noise`` that is not a number >= 0.
         """
-        from .._validate import positive
+        from .._validate import nonnegative, positive
         from ..bound.core import random_delay_solution
         from ..bound.lqg import measurement_matrices, sample_kalman
         from ..bound.model import discretise, with_effectiveness
@@ -166,7 +184,13 @@ class TimeStampedLQG:
             L = lqr_gain(tick, w)[0].copy()
             attained = dict(zip(OUTPUTS, (float(v) for v in separation_mean_squares(tick, est, L[None, :]))))
         ftick = tick if rho_f == 1.0 else discretise(with_effectiveness(tick.model, rho_f), tick.T)
-        kal = sample_kalman(ftick, problem.ticks_per_sample, 0, problem.sensor_noise_rms ** 2)
+        if force_noise is not None:
+            fe = nonnegative("force_noise", force_noise, "N")
+            g = tick.Gamma[:, 0]
+            ftick = replace(ftick, Qd=ftick.Qd + fe ** 2 * np.outer(g, g))
+        r_f = (problem.sensor_noise_rms if filter_sensor_noise is None else
+               nonnegative("filter_sensor_noise", filter_sensor_noise, "m/s^2"))
+        kal = sample_kalman(ftick, problem.ticks_per_sample, 0, r_f ** 2)
         Cy, Dy = measurement_matrices(ftick)
         K_sil = None
         if silence is not None and gain == "stationary":
@@ -180,6 +204,7 @@ class TimeStampedLQG:
                    deadline_ticks=problem.delay_ticks(problem.delay_max), K_silence=K_sil,
                    info={"objective": objective, "pattern": "fifo", "filter_effectiveness": rho_f,
                          "silence": silence, "force_scale": force_scale,
+                         "force_noise": force_noise, "filter_sensor_noise": filter_sensor_noise,
                          "lambda": sol.lam, "dual_converged": sol.converged, "attained_ms": attained,
                          "mean_age_s": est.mean_age_ticks * tick.T})
 
