@@ -4,7 +4,7 @@ python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter
                                              [--budget-travel X] [--budget-tyre X] [--silence EPS]
                                              [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
                                              [--coordinates error|estimate] [--force-scale F0]
-                                             [--force-noise FE] [--filter-sensor-noise SN]
+                                             [--force-noise FE] [--filter-sensor-noise SN] [--margin M]
                                              [--pieces K [--overlap ETA] [--decay LAM] [--couple MU]
                                               [--rate NU]]
 
@@ -52,6 +52,8 @@ ap.add_argument("--filter-sensor-noise", type=float, default=None,
                 help="the accelerometer noise RMS the filter assumes [m/s^2] (default: the problem's)")
 ap.add_argument("--force-noise", type=float, default=None,
                 help="the filter's model: a white force error of this RMS per tick [N]")
+ap.add_argument("--margin", type=float, default=1e-5,
+                help="the decrease per tick the LMIs ask for (the re-check proves half of it; default 1e-5)")
 ap.add_argument("--pieces", type=int, default=1, help="prove rho in [R, 1] in K equal pieces (constant rho)")
 ap.add_argument("--overlap", type=float, default=0.0, help="widen each piece by this much (slow-fault certificate)")
 ap.add_argument("--decay", default="1.0", help="ask each piece for V' <= decay V per tick (comma-separated: "
@@ -82,7 +84,7 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence":
 try:
     out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
                                                  pieces=a.pieces, lyapunov=a.lyapunov,
-                                                 coordinates=a.coordinates, overlap=a.overlap, rate=a.rate,
+                                                 coordinates=a.coordinates, margin=a.margin, overlap=a.overlap, rate=a.rate,
                                                  couple=a.couple, decay=decays).to_dict()
 except DesignError as err:                          # infeasible, solver failure, failed re-check
     out["certificate"] = {"proven": False, "error": str(err)}
