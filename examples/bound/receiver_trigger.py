@@ -1,0 +1,52 @@
+"""The fast network's regularised receiver (docs/bound.md section 13) under the integral trigger.
+
+python examples/bound/receiver_trigger.py EPS:H_M:SILENCE:TRAVEL_BUDGET [...]
+    # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 (EPS 0: periodic transmission; SILENCE 0: unsent samples unused)
+
+For each setting: the integral trigger of Section II-C with epsilon EPS and h_M [s], the receiver
+(rho_f 0.7, force scale 800 N, force noise 14 N, design travel budget TRAVEL_BUDGET) using unsent samples
+as y_ref +- SILENCE |y_ref|, simulated 120 s on ISO B at 20 m/s (road seed 11, delay seed 4, uniform
+2-10 ms) at rho = 1 against passive under the same trigger: Wk improvement [%], its share of the
+12.76 % random-delay limit, RMS travel and tyre load over passive, transmission rate. One JSON line each.
+"""
+import dataclasses
+import json
+import sys
+
+import numpy as np
+
+from netsus.bound import bound, load_problem
+from netsus.control.timestamped import TimeStampedLQG, simulate_timestamped
+from netsus.network import IntegralTrigger, Network, PeriodicTrigger, UniformDelay
+from netsus.road import ISO8608Road
+from netsus.sim import simulate
+
+bp = load_problem("examples/bound/fast_network.toml")
+road = ISO8608Road(road_class="B", speed=20.0, duration=120.0, seed=11)
+net = Network(sample_period=bp.sample_period, delay=UniformDelay(bp.delay_min, bp.delay_max), seed=4)
+veh = bp.vehicle()
+
+
+def met(r):
+    """Wk-weighted RMS [m/s^2], RMS travel [m], RMS tyre load [N], transmission rate of a run."""
+    m = r.metrics(settle=2.0)
+    wk = [v for k, v in m.items() if "wk" in k.lower() and "rms" in k.lower()][0]
+    return wk, float(np.std(r.x[:, 0])), float(np.std(r.tyre_load)), r.transmission_rate
+
+
+if len(sys.argv) < 2:
+    raise SystemExit(__doc__)
+limit = bound(bp).to_dict()["random_delay"]["improvement_pct"]["wk"] / 100.0
+for spec in sys.argv[1:]:
+    try:
+        eps, hm, sil, bt = [float(x) for x in spec.split(":")]
+    except ValueError:
+        raise SystemExit(f"receiver_trigger.py: {spec!r} is not EPS:H_M:SILENCE:TRAVEL_BUDGET (four numbers)")
+    trig = IntegralTrigger(epsilon=eps, max_interval=hm) if eps > 0 else PeriodicTrigger()
+    d = dataclasses.replace(bp, budget_travel=bt)
+    c = TimeStampedLQG.from_bound(d, gain="stationary", filter_effectiveness=0.7, force_scale=800.0, force_noise=14.0,
+                                  silence=sil if sil > 0 else None)
+    pw, pt, pf, _ = met(simulate(veh, road, 120.0, network=net, trigger=trig))
+    aw, at, af, rate = met(simulate_timestamped(c, veh, road, 120.0, network=net, trigger=trig, fault=1.0).result)
+    print(json.dumps(dict(eps=eps, hM=hm, silence=sil, bt=bt, wk_pct=round(100 * (1 - aw / pw), 3),
+                          share=round((1 - aw / pw) / limit, 4), travel=round(at / pt, 4), tyre=round(af / pf, 4), rate=round(rate, 3))), flush=True)
