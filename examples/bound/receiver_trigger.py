@@ -1,7 +1,8 @@
 """The fast network's regularised receiver (docs/bound.md section 13) under the integral trigger.
 
-python examples/bound/receiver_trigger.py EPS:H_M:SILENCE:TRAVEL_BUDGET [...]
-    # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 (EPS 0: periodic transmission; SILENCE 0: unsent samples unused)
+python examples/bound/receiver_trigger.py [r]EPS:H_M:SILENCE:TRAVEL_BUDGET [...]
+    # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 r0.2:1:0.2:1 (EPS 0: periodic transmission; SILENCE 0: unsent
+    # samples unused; a leading r: the traditional relative trigger with that epsilon and h_M instead)
 
 For each setting: the integral trigger of Section II-C with epsilon EPS and h_M [s], the receiver
 (rho_f 0.7, force scale 800 N, force noise 14 N, design travel budget TRAVEL_BUDGET) using unsent samples
@@ -17,7 +18,7 @@ import numpy as np
 
 from netsus.bound import bound, load_problem
 from netsus.control.timestamped import TimeStampedLQG, simulate_timestamped
-from netsus.network import IntegralTrigger, Network, PeriodicTrigger, UniformDelay
+from netsus.network import IntegralTrigger, Network, PeriodicTrigger, RelativeTrigger, UniformDelay
 from netsus.road import ISO8608Road
 from netsus.sim import simulate
 
@@ -38,15 +39,21 @@ if len(sys.argv) < 2:
     raise SystemExit(__doc__)
 limit = bound(bp).to_dict()["random_delay"]["improvement_pct"]["wk"] / 100.0
 for spec in sys.argv[1:]:
+    relative = spec.startswith("r")
     try:
-        eps, hm, sil, bt = [float(x) for x in spec.split(":")]
+        eps, hm, sil, bt = [float(x) for x in spec.lstrip("r").split(":")]
     except ValueError:
         raise SystemExit(f"receiver_trigger.py: {spec!r} is not EPS:H_M:SILENCE:TRAVEL_BUDGET (four numbers)")
-    trig = IntegralTrigger(epsilon=eps, max_interval=hm) if eps > 0 else PeriodicTrigger()
+    if eps <= 0:
+        trig = PeriodicTrigger()
+    elif relative:
+        trig = RelativeTrigger(epsilon=eps, max_interval=hm)
+    else:
+        trig = IntegralTrigger(epsilon=eps, max_interval=hm)
     d = dataclasses.replace(bp, budget_travel=bt)
     c = TimeStampedLQG.from_bound(d, gain="stationary", filter_effectiveness=0.7, force_scale=800.0, force_noise=14.0,
                                   silence=sil if sil > 0 else None)
     pw, pt, pf, _ = met(simulate(veh, road, 120.0, network=net, trigger=trig))
     aw, at, af, rate = met(simulate_timestamped(c, veh, road, 120.0, network=net, trigger=trig, fault=1.0).result)
-    print(json.dumps(dict(eps=eps, hM=hm, silence=sil, bt=bt, wk_pct=round(100 * (1 - aw / pw), 3),
+    print(json.dumps(dict(trigger=type(trig).__name__, eps=eps, hM=hm, silence=sil, bt=bt, wk_pct=round(100 * (1 - aw / pw), 3),
                           share=round((1 - aw / pw) / limit, 4), travel=round(at / pt, 4), tyre=round(af / pf, 4), rate=round(rate, 3))), flush=True)
