@@ -297,3 +297,34 @@ def test_stationary_silence_gain_is_the_kalman_gain_of_the_inflated_noise():
         pk = [Packet(index=l, value=0.5 * l + 1.0, send_time=l * 0.02)] if (k - 6) % ctrl.N == 0 and l != 1 else []
         node.command(k, pk)
     assert node.updates == 3 and node.silent_updates == 1
+
+
+def test_regularised_receiver_away_from_its_filter_agrees_with_the_exact_random_delay_figure():
+    # the receiver with a regularised filter (docs/bound.md section 13) at rho = 0.5, away from its
+    # filter's rho_f = 0.8, where no separation formula applies: the production receiver in the
+    # simulator (sensor, i.i.d. uniform delays, FIFO, hold, exact plant; seeded Monte Carlo on the
+    # bound's own road model) against the exact Markov-jump mean squares of netsus.control.random_delay
+    from netsus.control.random_delay import receiver_mean_squares
+
+    design = dataclasses.replace(PAPER, budget_travel=0.995)
+    ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=0.8, force_scale=1000.0,
+                                     filter_sensor_noise=0.5)
+    exact = receiver_mean_squares(ctrl, PAPER, 0.5)["ratio"]
+    vehicle = PAPER.vehicle()
+    ratios = {"wk": [], "travel": []}
+    for seed in range(6):
+        road = _model_road(PAPER, 40.0, 1 / 1600, 20 + seed)
+        net = Network(sample_period=0.02, delay=UniformDelay(0.01, 0.05), seed=200 + seed)
+        pas = simulate(vehicle, road, 40.0, network=net, trigger=PeriodicTrigger())
+        act = simulate_timestamped(ctrl, vehicle, road, 40.0, network=net, trigger=PeriodicTrigger(),
+                                   fault=0.5).result
+        keep = pas.t >= 2.0
+        ratios["travel"].append(np.sqrt(np.mean(act.x[keep, 0] ** 2) / np.mean(pas.x[keep, 0] ** 2)))
+        mp, ma = pas.metrics(settle=2.0), act.metrics(settle=2.0)
+        key = [k for k in mp if "wk" in k.lower() and "rms" in k.lower()][0]
+        ratios["wk"].append(ma[key] / mp[key])
+    for k, r in ratios.items():
+        r = np.array(r)
+        se = r.std(ddof=1) / math.sqrt(r.size)
+        assert abs(r.mean() - exact[k]) < 4 * se + 0.002, (k, r.mean(), exact[k], se)
+    assert exact["wk"] < 0.985                                  # it does improve comfort at rho = 0.5
