@@ -1,7 +1,6 @@
 """bound(): brute-force Monte Carlo of its own controller, duality, monotonicity, special cases."""
 import math
 
-import numpy as np
 import pytest
 
 from netsus.bound import BoundProblem, bound, simulate_closed_loop

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 import scipy.integrate as si
 import scipy.linalg as sla
-import scipy.signal as ssig
 
 from netsus.bound.model import OUTPUTS, augmented_model, discretise
 from netsus.bound.roadpsd import road_velocity_intensity, road_velocity_psd

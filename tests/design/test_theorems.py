@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from netsus.control import DOFController
-from netsus.design import (InfeasibleError, NetworkSpec, analyze, design, load_problem, paper_problem,
+from netsus.design import (InfeasibleError, NetworkSpec, design, load_problem, paper_problem,
                            THEOREM1_DEFECTS)
 from netsus.design.closed_loop import closed_loop_vertex
 from netsus.design.paper import design_paper, psi_matrix, scaled_controller, theorem1_point_from_theorem2

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from netsus.scenario import ScenarioError, load_scenario, run_scenario, scenario_from_dict
+from netsus.scenario import load_scenario, run_scenario, scenario_from_dict
 from netsus.scenario.units import parse_quantity
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "quarter_car" / "bump_demo.toml"

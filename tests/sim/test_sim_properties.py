@@ -14,7 +14,7 @@ import pytest
 import scipy.integrate
 import scipy.signal
 
-from _simhelpers import BumpSineRoad, RampHoldRoad, skyhook
+from _simhelpers import RampHoldRoad, skyhook
 from netsus.control import ControllerMatrices, DOFController
 from netsus.faults import Constant
 from netsus.network import (DynamicTrigger, IntegralTrigger, Network, PeriodicTrigger, RelativeTrigger,

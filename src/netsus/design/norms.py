@@ -35,7 +35,6 @@ def hinf_norm(A, B, C, D=None, rtol: float = 1e-9, max_iter: int = 60) -> tuple[
     B = np.atleast_2d(np.asarray(B, dtype=float))
     C = np.atleast_2d(np.asarray(C, dtype=float))
     D = np.zeros((C.shape[0], B.shape[1])) if D is None else np.atleast_2d(np.asarray(D, dtype=float))
-    n = A.shape[0]
     lam = np.linalg.eigvals(A)
     if np.max(lam.real) >= 0.0:
         return float("inf"), float("nan")

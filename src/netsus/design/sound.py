@@ -28,7 +28,6 @@ certificate records what is proven (``certificate.py``).
 """
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np

@@ -415,7 +415,6 @@ def sound_analysis(controller, problem, *, sigma: float | None = None, constant_
     Pphys = Pphys_scale * (Di.T @ vals[0] @ Di)                    # theta_s' P theta_s = theta' Di' P Di theta
     Pinv = np.linalg.inv(Pphys)
     n = tl.Phi.shape[0]
-    nc = ctrl.order
     energy = float(problem.objective_spec.road_energy)
     ok = True
     for name, (grid, road, lim) in tl.peak_rows.items():
