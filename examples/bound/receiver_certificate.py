@@ -33,7 +33,7 @@ import time
 
 from netsus.bound import load_problem
 from netsus.control.receiver_certificate import certify_receiver_pieces
-from netsus.control.separation import certify_separation
+from netsus.control.separation import separation_report
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, constant_delay_summary
 from netsus.design.errors import DesignError
 
@@ -91,8 +91,7 @@ except DesignError as err:                          # infeasible, solver failure
 except ValueError as err:                           # bad input: the library's message, without a traceback
     raise SystemExit(f"receiver_certificate.py: {err}")
 if a.silence is None:
-    out["separation_certificate"] = (certify_separation(ctrl, bp).to_dict() if not (a.force_noise or a.filter_sensor_noise is not None) else
-                                     {"not_applicable": "the filter carries a force noise (--force-noise) or its own sensor noise: it is not the optimal filter of the plant at rho_f, which separation needs"})
+    out["separation_certificate"] = separation_report(ctrl, bp)
 out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))
 out["elapsed_s"] = time.perf_counter() - t0
 print(json.dumps(out, indent=1, default=float))

@@ -13,6 +13,7 @@ simulator's independent uniform delays at rho = 1 (``receiver_mean_squares``: Wk
 travel and tyre load over passive; docs/bound.md, section 12). Prints one JSON line per setting.
 """
 import dataclasses
+import itertools
 import json
 import sys
 
@@ -35,36 +36,32 @@ exact = "--exact" in sys.argv[1:]
 if len(args) not in (4, 5, 6):
     raise SystemExit(__doc__)
 p = load_problem(args[0])
-for rf in numbers(args[1]):
-    for F0 in numbers(args[2]):
-        for bt in numbers(args[3]):
-            for fe, sn in [(f, s) for f in (numbers(args[4]) if len(args) >= 5 else [0.0])
-                           for s in (numbers(args[5]) if len(args) == 6 else [-1.0])]:
-                d = dataclasses.replace(p, budget_travel=bt)
-                setting = dict(rf=rf, F0=F0, bt=bt, fe=fe, sn=sn)
-                try:
-                    c = TimeStampedLQG.from_bound(d, gain="stationary", filter_effectiveness=rf,
-                                                  force_scale=F0 or None, force_noise=fe or None,
-                                                  filter_sensor_noise=None if sn < 0 else sn)
-                except ValueError as err:
-                    print(json.dumps(dict(setting, error=str(err))), flush=True)
-                    continue
-                rows = constant_delay_check(c, p)
-                ok = [r for r in rows if r["stable"]]
-                at1 = [r for r in rows if abs(r["rho"] - 1.0) < 1e-9]
-                wk1 = [r["wk_improvement_pct"] if r["stable"] else -999 for r in at1]
-                out = dict(setting, unstable=len(rows) - len(ok),
-                           worst_wk=round(min(r["wk_improvement_pct"] for r in ok), 2) if ok else None,
-                           at1_worst=round(min(wk1), 2), at1_mean=round(float(np.mean(wk1)), 2),
-                           max_travel=round(max(r["travel_ratio"] for r in ok), 3) if ok else None,
-                           max_tyre=round(max(r["tyre_ratio"] for r in ok), 3) if ok else None,
-                           travel_at1=round(max((r["travel_ratio"] for r in at1 if r["stable"]), default=-1), 3))
-                if exact:
-                    try:
-                        m = receiver_mean_squares(c, p, rho=1.0)
-                        out["random_delay_at1"] = dict(wk_pct=round(m["wk_improvement_pct"], 3),
-                                                       travel=round(m["ratio"]["travel"], 4),
-                                                       tyre=round(m["ratio"]["tyre"], 4))
-                    except ValueError as err:                 # not mean-square stable
-                        out["random_delay_at1"] = str(err)
-                print(json.dumps(out), flush=True)
+grid = itertools.product(numbers(args[1]), numbers(args[2]), numbers(args[3]),
+                         numbers(args[4]) if len(args) >= 5 else [0.0], numbers(args[5]) if len(args) == 6 else [-1.0])
+for rf, F0, bt, fe, sn in grid:
+    d = dataclasses.replace(p, budget_travel=bt)
+    setting = dict(rf=rf, F0=F0, bt=bt, fe=fe, sn=sn)
+    try:
+        c = TimeStampedLQG.from_bound(d, gain="stationary", filter_effectiveness=rf, force_scale=F0 or None,
+                                      force_noise=fe or None, filter_sensor_noise=None if sn < 0 else sn)
+    except ValueError as err:
+        print(json.dumps(dict(setting, error=str(err))), flush=True)
+        continue
+    rows = constant_delay_check(c, p)
+    ok = [r for r in rows if r["stable"]]
+    at1 = [r for r in rows if abs(r["rho"] - 1.0) < 1e-9]
+    wk1 = [r["wk_improvement_pct"] if r["stable"] else -999 for r in at1]
+    out = dict(setting, unstable=len(rows) - len(ok),
+               worst_wk=round(min(r["wk_improvement_pct"] for r in ok), 2) if ok else None,
+               at1_worst=round(min(wk1), 2), at1_mean=round(float(np.mean(wk1)), 2),
+               max_travel=round(max(r["travel_ratio"] for r in ok), 3) if ok else None,
+               max_tyre=round(max(r["tyre_ratio"] for r in ok), 3) if ok else None,
+               travel_at1=round(max((r["travel_ratio"] for r in at1 if r["stable"]), default=-1), 3))
+    if exact:
+        try:
+            m = receiver_mean_squares(c, p, rho=1.0)
+            out["random_delay_at1"] = dict(wk_pct=round(m["wk_improvement_pct"], 3),
+                                           travel=round(m["ratio"]["travel"], 4), tyre=round(m["ratio"]["tyre"], 4))
+        except ValueError as err:                 # not mean-square stable
+            out["random_delay_at1"] = str(err)
+    print(json.dumps(out), flush=True)

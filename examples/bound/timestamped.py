@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from netsus.bound import bound, load_problem
-from netsus.control.separation import certify_separation
+from netsus.control.separation import separation_report
 from netsus.control.timestamped import (TimeStampedLQG, constant_delay_check, constant_delay_summary,
                                        simulate_timestamped)
 from netsus.estimation import EffectivenessKalmanFilter
@@ -78,8 +78,7 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "gain": a.
        "random_delay_limit_wk_pct": limit["improvement_pct"]["wk"],
        "achievable_wk_pct": limit["achievable"]["improvement_pct"]["wk"]}
 if a.gain == "stationary" and a.silence is None:
-    out["separation_certificate"] = (certify_separation(ctrl, bp).to_dict() if not (a.force_noise or a.filter_sensor_noise is not None) else
-                                     {"not_applicable": "the filter carries a force noise (--force-noise) or its own sensor noise: it is not the optimal filter of the plant at rho_f, which separation needs"})
+    out["separation_certificate"] = separation_report(ctrl, bp)
 out["constant_delay"] = constant_delay_summary(constant_delay_check(ctrl, bp))
 vehicle = bp.vehicle()
 road = ISO8608Road(road_class="B", speed=20.0, duration=a.duration, seed=a.road_seed)

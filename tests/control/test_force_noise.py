@@ -17,7 +17,7 @@ import pytest
 from netsus.bound import BoundProblem
 from netsus.bound.core import _setup
 from netsus.bound.model import discretise, with_effectiveness
-from netsus.control.separation import certify_separation
+from netsus.control.separation import certify_separation, separation_report
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, simulate_timestamped
 from netsus.network import ConstantDelay, Network, PeriodicTrigger
 from netsus.road import ProfileRoad
@@ -36,10 +36,10 @@ def _riccati_iteration(Phi, Qd, Cy, R, N, iters=20000):
         K = P @ Cy / S
         Pn = PhiN @ (P - np.outer(K, Cy @ P)) @ PhiN.T + Qh
         Pn = 0.5 * (Pn + Pn.T)
-        if np.linalg.norm(Pn - P) <= 1e-13 * np.linalg.norm(P):
-            P = Pn
-            break
+        done = np.linalg.norm(Pn - P) <= 1e-13 * np.linalg.norm(P)
         P = Pn
+        if done:
+            break
     return P, P @ Cy / (float(Cy @ P @ Cy) + R)
 
 
@@ -97,6 +97,7 @@ def test_force_noise_is_validated_and_separation_refuses_it():
     noisy = TimeStampedLQG.from_bound(PAPER, gain="stationary", force_noise=50.0)
     with pytest.raises(ValueError, match="differs"):
         certify_separation(noisy, PAPER)
+    assert "differs" in separation_report(noisy, PAPER)["not_applicable"]
 
 
 def test_filter_sensor_noise_changes_the_filter_only():

@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["SeparationCertificate", "certify_separation", "uniform_delay_pmf", "fifo_delay_pmf"]
+__all__ = ["SeparationCertificate", "certify_separation", "separation_report", "uniform_delay_pmf", "fifo_delay_pmf"]
 
 
 def uniform_delay_pmf(problem) -> dict[int, float]:
@@ -238,3 +238,14 @@ def certify_separation(ctrl, problem, outputs=("wk", "travel", "tyre", "force"))
                                  worst=worst, uniform=uniform, claim=claim,
                                  checks={"spectral_radius_control": rad_ctrl, "spectral_radius_filter": rad_filt,
                                          "model_mismatch": mismatch, "fifo_delay_pmf": pmf})
+
+
+def separation_report(ctrl, problem, outputs=("wk", "travel", "tyre", "force")) -> dict:
+    """:func:`certify_separation` as plain data, or ``{"not_applicable": reason}`` when its hypotheses
+    do not hold for ``ctrl`` (its ``ValueError``: e.g. a filter regularised by ``force_noise`` or
+    ``filter_sensor_noise`` is not the plant's optimal filter). An unstable loop still raises
+    :class:`netsus.design.errors.InfeasibleError`."""
+    try:
+        return certify_separation(ctrl, problem, outputs).to_dict()
+    except ValueError as err:
+        return {"not_applicable": str(err)}
