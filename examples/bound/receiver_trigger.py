@@ -1,18 +1,18 @@
 """The fast network's regularised receiver (docs/bound.md section 13) under the integral trigger.
 
-python examples/bound/receiver_trigger.py [r]EPS:H_M:SILENCE:TRAVEL_BUDGET [...]
+python examples/bound/receiver_trigger.py [r]EPS:H_M:SILENCE:TRAVEL_BUDGET [...] [--road-seed N] [--network-seed N]
     # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 r0.2:1:0.2:1 (EPS 0: periodic transmission; SILENCE 0: unsent
     # samples unused; a leading r: the traditional relative trigger with that epsilon and h_M instead)
 
 For each setting: the integral trigger of Section II-C with epsilon EPS and h_M [s], the receiver
 (rho_f 0.7, force scale 800 N, force noise 14 N, design travel budget TRAVEL_BUDGET) using unsent samples
-as y_ref +- SILENCE |y_ref|, simulated 120 s on ISO B at 20 m/s (road seed 11, delay seed 4, uniform
-2-10 ms) at rho = 1 against passive under the same trigger: Wk improvement [%], its share of the
+as y_ref +- SILENCE |y_ref|, simulated 120 s on ISO B at 20 m/s (road seed 11, delay seed 4 unless given;
+delays uniform on 2-10 ms) at rho = 1 against passive under the same trigger: Wk improvement [%], its share of the
 12.76 % random-delay limit, RMS travel and tyre load over passive, transmission rate. One JSON line each.
 """
+import argparse
 import dataclasses
 import json
-import sys
 
 import numpy as np
 
@@ -22,9 +22,14 @@ from netsus.network import IntegralTrigger, Network, PeriodicTrigger, RelativeTr
 from netsus.road import ISO8608Road
 from netsus.sim import simulate
 
+ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap.add_argument("settings", nargs="+", metavar="[r]EPS:H_M:SILENCE:TRAVEL_BUDGET")
+ap.add_argument("--road-seed", type=int, default=11)
+ap.add_argument("--network-seed", type=int, default=4)
+a = ap.parse_args()
 bp = load_problem("examples/bound/fast_network.toml")
-road = ISO8608Road(road_class="B", speed=20.0, duration=120.0, seed=11)
-net = Network(sample_period=bp.sample_period, delay=UniformDelay(bp.delay_min, bp.delay_max), seed=4)
+road = ISO8608Road(road_class="B", speed=20.0, duration=120.0, seed=a.road_seed)
+net = Network(sample_period=bp.sample_period, delay=UniformDelay(bp.delay_min, bp.delay_max), seed=a.network_seed)
 veh = bp.vehicle()
 
 
@@ -35,24 +40,25 @@ def met(r):
     return wk, float(np.std(r.x[:, 0])), float(np.std(r.tyre_load)), r.transmission_rate
 
 
-if len(sys.argv) < 2:
-    raise SystemExit(__doc__)
 limit = bound(bp).to_dict()["random_delay"]["improvement_pct"]["wk"] / 100.0
-for spec in sys.argv[1:]:
+for spec in a.settings:
     relative = spec.startswith("r")
     try:
         eps, hm, sil, bt = [float(x) for x in spec.lstrip("r").split(":")]
     except ValueError:
         raise SystemExit(f"receiver_trigger.py: {spec!r} is not EPS:H_M:SILENCE:TRAVEL_BUDGET (four numbers)")
-    if eps <= 0:
-        trig = PeriodicTrigger()
-    elif relative:
-        trig = RelativeTrigger(epsilon=eps, max_interval=hm)
-    else:
-        trig = IntegralTrigger(epsilon=eps, max_interval=hm)
-    d = dataclasses.replace(bp, budget_travel=bt)
-    c = TimeStampedLQG.from_bound(d, gain="stationary", filter_effectiveness=0.7, force_scale=800.0, force_noise=14.0,
-                                  silence=sil if sil > 0 else None)
+    try:
+        if eps <= 0:
+            trig = PeriodicTrigger()
+        elif relative:
+            trig = RelativeTrigger(epsilon=eps, max_interval=hm)
+        else:
+            trig = IntegralTrigger(epsilon=eps, max_interval=hm)
+        d = dataclasses.replace(bp, budget_travel=bt)
+        c = TimeStampedLQG.from_bound(d, gain="stationary", filter_effectiveness=0.7, force_scale=800.0,
+                                      force_noise=14.0, silence=sil if sil > 0 else None)
+    except ValueError as err:                       # bad input: the library's message, without a traceback
+        raise SystemExit(f"receiver_trigger.py: {spec!r}: {err}")
     pw, pt, pf, _ = met(simulate(veh, road, 120.0, network=net, trigger=trig))
     aw, at, af, rate = met(simulate_timestamped(c, veh, road, 120.0, network=net, trigger=trig, fault=1.0).result)
     print(json.dumps(dict(trigger=type(trig).__name__, eps=eps, hM=hm, silence=sil, bt=bt, wk_pct=round(100 * (1 - aw / pw), 3),
