@@ -16,13 +16,17 @@ __all__ = ["register", "run"]
 
 
 def run(args) -> int:
-    from ..control import DOFController
+    from ..control import is_receiver, load_controller
     from ..design import analyze, load_problem
     from ..design.certificate import make_certificate, summary_lines, write_certificate
     from .design import summary
 
     problem = load_problem(args.problem)
-    controller = DOFController.load(args.controller)
+    controller = load_controller(args.controller)
+    if is_receiver(controller):
+        raise ValueError(f"{args.controller}: a time-stamped receiver ([sound] route = \"receiver\"); netsus analyze "
+                         f"checks DOFCs (eq. 8). The receiver's exact checks and proof are in the certificate "
+                         f"netsus design wrote (keys 'checks' and 'certificate')")
     report = analyze(controller, problem, theorem1=False if args.no_theorem1 else None)
     method = controller.info.get("method")
     info = {"status": "analysed", "gamma": controller.info.get("gamma")}

@@ -54,14 +54,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
 from ..estimation.loop import checked_estimate, describe_estimator
 
-__all__ = ["TimeStampedLQG", "TimeStampedNode", "GAINS", "CHECK_RHOS", "simulate_timestamped",
+__all__ = ["KIND", "TimeStampedLQG", "TimeStampedNode", "GAINS", "CHECK_RHOS", "simulate_timestamped",
            "constant_delay_check", "constant_delay_mean_squares", "constant_delay_summary"]
 
+#: the ``kind`` field of a receiver's JSON (a DOFC file has none)
+KIND = "timestamped_lqg"
 #: Kalman gains of the time-stamped controller
 GAINS = ("time_varying", "stationary")
 #: effectiveness values [dimensionless] :func:`constant_delay_check` visits by default
@@ -207,6 +210,44 @@ class TimeStampedLQG:
                          "force_noise": force_noise, "filter_sensor_noise": filter_sensor_noise,
                          "lambda": sol.lam, "dual_converged": sol.converged, "attained_ms": attained,
                          "mean_age_s": est.mean_age_ticks * tick.T})
+
+    # -- JSON ------------------------------------------------------------------
+    _ARRAYS = ("Phi", "Gamma", "Qd", "Cy", "Dy", "L", "P_prior", "K", "K_silence")
+
+    def to_dict(self) -> dict:
+        """Plain data (JSON): ``kind`` "timestamped_lqg", every matrix as nested lists, ``info``."""
+        from .._io import json_safe
+
+        d = {"kind": KIND, "name": self.name, "T": self.T, "N": self.N, "R": self.R, "gain": self.gain,
+             "silence": self.silence, "deadline_ticks": self.deadline_ticks}
+        for k in self._ARRAYS:
+            val = getattr(self, k)
+            d[k] = None if val is None else np.asarray(val, dtype=float).tolist()
+        d["info"] = json_safe(self.info)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TimeStampedLQG":
+        """Inverse of :meth:`to_dict`; a missing field or a wrong ``kind`` is a ``ValueError``."""
+        if d.get("kind") != KIND:
+            raise ValueError(f"controller kind = {d.get('kind')!r}: not a time-stamped receiver ({KIND!r})")
+        try:
+            arrays = {k: None if d.get(k) is None else np.asarray(d[k], dtype=float) for k in cls._ARRAYS}
+            for k in ("Phi", "Gamma", "Qd", "Cy", "Dy", "L", "P_prior", "K"):
+                if arrays[k] is None:
+                    raise KeyError(k)
+            dl = d.get("deadline_ticks")
+            return cls(T=float(d["T"]), N=int(d["N"]), R=float(d["R"]), gain=str(d.get("gain", "stationary")),
+                       silence=d.get("silence"), deadline_ticks=None if dl is None else int(dl),
+                       name=str(d.get("name", "time-stamped LQG")), info=dict(d.get("info", {})), **arrays)
+        except KeyError as exc:
+            raise ValueError(f"receiver file: missing field {exc}") from None
+
+    def save(self, path) -> Path:
+        """Write JSON atomically (temporary file, then rename)."""
+        from .._io import atomic_write_json
+
+        return atomic_write_json(path, self.to_dict())
 
     def node(self, estimator=None) -> "TimeStampedNode":
         """A fresh receiver (zero estimate at tick 0) for :func:`netsus.sim.node_loop.run_node_loop`.

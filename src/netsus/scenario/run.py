@@ -21,7 +21,8 @@ from pathlib import Path
 from .. import __version__
 from .._io import atomic_write_parquet, atomic_write_text
 from .._progress import progress_bar
-from ..control.controller import DOFController, write_json_atomic
+from ..control.controller import write_json_atomic
+from ..control.files import load_controller
 from .schema import CaseSpec, ControllerRef, Scenario
 
 __all__ = ["resolve_controller", "run_scenario", "simulate_case", "design_cache_dir", "save_results"]
@@ -79,13 +80,13 @@ def resolve_controller(ref: ControllerRef, cache: Path | None = None):
         c = demo_skyhook()
         return c, {"kind": "demo", "name": c.name, "certified": False}
     if ref.kind == "file":
-        c = DOFController.load(ref.path)
+        c = load_controller(ref.path)
         return c, {"kind": "file", "path": str(ref.path), "name": c.name}
     from ..design import DesignError, design, load_problem
 
     key, f, failed = design_cache_files(ref, cache)
     if f.is_file():
-        c = DOFController.load(f)
+        c = load_controller(f)
         return c, {"kind": "design", "cache_key": key, "cached": True, "method": ref.method,
                    "certificate": json.loads(f.read_text()).get("certificate")}
     if failed.is_file():  # a design that ended without a controller is not solved again

@@ -176,6 +176,13 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
                              "or pass a netsus.road.tracks.TrackPair")
         road = TrackPair.identical(road, vehicle.wheelbase, speed)
     ctrls = _four("controller", controller)
+    from ..control.controller import DOFController
+
+    for c in ctrls:
+        if c is not None and not isinstance(c, DOFController):
+            raise ValueError(f"the full car takes DOFControllers (eq. 8) at its corners; got a "
+                             f"{type(c).__name__} (a time-stamped receiver runs on the quarter car only: "
+                             f"netsus.sim.simulate)")
     trigs = [t or PeriodicTrigger() for t in _four("trigger", trigger)]
     faults = [effectiveness_profile(f if f is not None else Constant(1.0)) for f in _four("fault", fault)]
     h = network.sample_period

@@ -185,6 +185,25 @@ def trigger_array(trigger, h: float) -> np.ndarray:
                      p["window_mode"], p["rhs_mode"], p["lam"], p["theta"], h], dtype=float)
 
 
+def _simulate_receiver(vehicle, road, duration, controller, network, trigger, fault, controller_rate, substeps,
+                       delay_reading, x0, label) -> QuarterCarResult:
+    """A time-stamped receiver (``netsus.control.TimeStampedLQG``) runs in the node loop
+    (:func:`netsus.control.timestamped.simulate_timestamped`, interpreted Python, not the compiled kernel)."""
+    from ..control.timestamped import TimeStampedLQG, simulate_timestamped
+
+    if not isinstance(controller, TimeStampedLQG):
+        raise ValueError(f"controller must be a DOFController, a TimeStampedLQG or None; got "
+                         f"{type(controller).__name__}")
+    if abs(controller_rate * controller.T - 1.0) > 1e-9:
+        raise ValueError(f"controller_rate = {controller_rate:g} Hz does not match the receiver's own rate "
+                         f"{1.0 / controller.T:g} Hz (it was designed for that controller period)")
+    if delay_reading != "packet":
+        raise ValueError(f"delay_reading = {delay_reading!r}: the receiver reads each packet's time stamp; only "
+                         f"'packet' applies")
+    return simulate_timestamped(controller, vehicle, road, duration, network=network, trigger=trigger, fault=fault,
+                                substeps=substeps, x0=x0, label=label).result
+
+
 def simulate(vehicle: QuarterCar, road, duration: float, *, controller: DOFController | None = None,
              network: Network | None = None, trigger=None, fault=None, controller_rate: float = 400.0,
              substeps: int = 4, delay_reading: str = "packet", rho_resolution: float = 1e-3,
@@ -196,7 +215,9 @@ def simulate(vehicle: QuarterCar, road, duration: float, *, controller: DOFContr
     vehicle : QuarterCar (eq. 2, Table I)
     road : any object with ``elevation(t) -> zr`` [m] (see :mod:`netsus.road`)
     duration : simulated time [s], > 0
-    controller : DOFController (eq. 8), or None for the passive suspension (u = 0)
+    controller : DOFController (eq. 8), a time-stamped receiver (``netsus.control.TimeStampedLQG``, run in
+        the interpreted node loop, :func:`netsus.control.timestamped.simulate_timestamped`), or None for the
+        passive suspension (u = 0)
     network : Network (h, delay model, loss, ordering, seed); default Table II
     trigger : PeriodicTrigger / RelativeTrigger / IntegralTrigger / DynamicTrigger;
         default periodic
@@ -221,6 +242,9 @@ def simulate(vehicle: QuarterCar, road, duration: float, *, controller: DOFContr
     duration, controller_rate, substeps = check_run_options(duration, controller_rate, substeps,
                                                             delay_reading, rho_resolution)
     network = network or Network()
+    if controller is not None and not isinstance(controller, DOFController):
+        return _simulate_receiver(vehicle, road, duration, controller, network, trigger, fault, controller_rate,
+                                  substeps, delay_reading, x0, label)
     trigger = trigger or PeriodicTrigger()
     fault = effectiveness_profile(fault if fault is not None else Constant(1.0))
     h = network.sample_period
