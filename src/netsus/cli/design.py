@@ -1,7 +1,8 @@
 """``netsus design PROBLEM.toml --method paper --out controller.json [--json]``.
 
 Designs a controller (``netsus.design.design``), runs the independent checks and writes the
-certificate (which holds the controller; ``DOFController.load`` reads it). ``--json`` prints
+certificate (which holds the controller; ``netsus.control.load_controller`` reads it: a DOFC, or
+the time-stamped receiver of ``[sound] route = "receiver"``). ``--json`` prints
 a machine-readable summary on stdout. An infeasible or failed design prints one line and
 exits 2; no file is written then.
 """
@@ -10,6 +11,14 @@ from __future__ import annotations
 import json
 
 __all__ = ["register", "run", "summary"]
+
+
+def _controller_summary(cert: dict) -> dict:
+    c = cert["controller"]
+    if c.get("kind") == "timestamped_lqg":          # [sound] route = "receiver": no DOFC matrices
+        return {"kind": c["kind"], "name": c.get("name"), "states": len(c["L"]), "period_s": c["T"],
+                "ticks_per_sample": c["N"], "filter_effectiveness": c.get("info", {}).get("filter_effectiveness")}
+    return {"rho_vertices": c["rho_vertices"], "vertices": cert["controller_matrices"]}
 
 
 def summary(cert: dict, out: str | None = None) -> dict:
@@ -26,8 +35,7 @@ def summary(cert: dict, out: str | None = None) -> dict:
         "verdicts": ch.get("verdicts", {}),
         "time": cert.get("time", {}), "sizes": cert.get("sizes", {}),
         "proven": cert["proven"], "not_proven": cert["not_proven"],
-        "controller": {"rho_vertices": cert["controller"]["rho_vertices"],
-                       "vertices": cert["controller_matrices"]},
+        "controller": _controller_summary(cert),
         "out": out,
     }
 

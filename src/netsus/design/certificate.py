@@ -215,6 +215,11 @@ def summary_lines(cert: dict) -> list[str]:
     if ch:
         for k, v in ch.get("verdicts", {}).items():
             out.append(f"{k}: {v}")
+    sc = cert.get("certificate") or {}
+    if sc.get("kind") == "receiver guaranteed cost":   # no lifted DOFC checks: its own exact figures
+        out.append(f"guaranteed Wk RMS: {sc['ratio']:.4f} x passive over rho in {sc['rho_range']}")
+        out.append(sc["validated"])
+    elif ch:
         out.append("rho      stable  hinf      max|eig(lifted)|")
         for r in ch["per_rho"]:
             h = r["hinf"] if isinstance(r["hinf"], str) else f"{r['hinf']:.5g}"

@@ -238,7 +238,7 @@ class AnalysisOptions:
 
 #: gain factors method "sound" tries, in order, when its candidate is not certified
 SOUND_BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
-SOUND_ROUTES = ("lqg", "direct")
+SOUND_ROUTES = ("lqg", "direct", "receiver")
 SOUND_TUNE_OBJECTIVES = ("worst", "mean")
 
 
@@ -283,6 +283,20 @@ class SoundOptions:
         search; a relative path is read from the problem file's folder
     backoff : gain factors alpha in (0, 1], tried in order (u -> alpha u) until the candidate
         meets the exact checks and the certificate holds (default 1, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
+    filter_effectiveness : receiver route only: the effectiveness rho_f its filter assumes, > 0 (default 1)
+    force_scale : receiver route only: F0 [N], an extra LQR weight 1/F0^2 on the force (absent: none)
+    force_noise : receiver route only: a white force error of this RMS [N] in the filter's model (absent: none)
+    filter_sensor_noise : receiver route only: the accelerometer noise RMS [m/s^2] the filter assumes
+        (absent: the bound's, 0)
+    silence : receiver route only: epsilon in (0, 1) of the silence rule for event triggers (a sample that has
+        not arrived by its deadline was not sent, and is used as ``y_ref +- silence |y_ref|``;
+        ``TimeStampedLQG.from_bound(silence=...)``); set it to the trigger's epsilon. Absent: unsent samples
+        are ignored. On a FIFO channel with every sample sent the rule never fires, so the periodic
+        certificate is of the receiver as built; under a trigger it is validated by simulation only
+    design_travel_budget, design_tyre_budget : receiver route only: the RMS budgets [x passive] the LQR gain
+        is designed to (absent: the objective's travel_rms_budget / tyre_rms_budget, which the exact
+        random-delay figures must meet); a design budget a little below the objective's leaves room for
+        the robust filter (``netsus.control.TimeStampedLQG.from_bound``, docs/design-sound-receiver.md)
     """
 
     route: str = "lqg"
@@ -300,6 +314,13 @@ class SoundOptions:
     gamma_rtol: float = 0.02
     start: str | None = None
     backoff: tuple[float, ...] = SOUND_BACKOFF
+    filter_effectiveness: float = 1.0
+    force_scale: float | None = None
+    force_noise: float | None = None
+    filter_sensor_noise: float | None = None
+    silence: float | None = None
+    design_travel_budget: float | None = None
+    design_tyre_budget: float | None = None
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
@@ -339,6 +360,17 @@ class SoundOptions:
             raise ValueError(f"sound.backoff = {list(self.backoff)!r} must be a non-empty list of gain factors "
                              "in (0, 1]")
         object.__setattr__(self, "backoff", alphas)
+        object.__setattr__(self, "filter_effectiveness",
+                           v.positive("sound.filter_effectiveness", self.filter_effectiveness))
+        for name, unit, check in (("force_scale", "N", v.positive), ("force_noise", "N", v.nonnegative),
+                                  ("filter_sensor_noise", "m/s^2", v.nonnegative),
+                                  ("design_travel_budget", "x passive", v.positive),
+                                  ("design_tyre_budget", "x passive", v.positive)):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check(f"sound.{name}", getattr(self, name), unit))
+        if self.silence is not None:
+            object.__setattr__(self, "silence", v.in_range("sound.silence", self.silence, 0.0, 1.0, "",
+                                                           lo_open=True, hi_open=True))
         if self.start is not None and not isinstance(self.start, str):
             raise ValueError(f"sound.start = {self.start!r} must be a path to a controller JSON file")
 

@@ -47,11 +47,18 @@ class MethodOutput:
     status: str
     info: dict = field(default_factory=dict)
     raw: object = None
+    #: a method whose controller is not a DOFC (``[sound] route = "receiver"``) builds its own certificate
+    #: (the DOFC checks of ``analysis.analyze`` do not apply to it)
+    certificate: dict | None = None
 
 
 @dataclass
 class DesignResult:
-    """Result of :func:`design`: the controller, gamma, the certificate (dict) and the analysis."""
+    """Result of :func:`design`: the controller, gamma, the certificate (dict) and the analysis.
+
+    ``controller`` is a DOFC, or a ``netsus.control.TimeStampedLQG`` for ``[sound] route = "receiver"``
+    (then ``gamma`` and ``analysis`` are None: its certificate bounds an RMS, not an L2 gain).
+    """
 
     controller: DOFController
     gamma: float | None
@@ -103,6 +110,11 @@ def design(problem: DesignProblem, method: str = DEFAULT_METHOD, *, certify: boo
     info.setdefault("design_seconds", time.perf_counter() - t0)
     info["status"] = out.status
     info["gamma"] = out.gamma
+    if out.certificate is not None:                 # its own proof and exact checks (not a DOFC)
+        cert = dict(out.certificate, status=out.status)
+        cert.setdefault("time", {})["design_seconds"] = info["design_seconds"]
+        return DesignResult(controller=out.controller, gamma=out.gamma, status=out.status, method=method,
+                            certificate=cert, analysis=None, info=info, raw=out.raw)
     report = analyze(out.controller, problem, simulate=simulate, gamma=out.gamma) if certify else None
     cert = make_certificate(out.controller, problem, method=method, report=report, design_info=info)
     return DesignResult(controller=out.controller, gamma=out.gamma, status=out.status, method=method,

@@ -11,6 +11,9 @@
    the candidate is instead a fixed-order controller tuned by SLSQP on the exact sampled-data cost,
    RMS budgets as constraints and a low-frequency gain limit (:func:`direct_candidate`,
    docs/design-sound-direct.md); with ``[sound] start = FILE`` it is that controller file.
+   With ``[sound] route = "receiver"`` the controller is not a DOFC but the time-stamped LQG receiver
+   of the random-delay limit with a robust filter, proven by its own LMI (``sound_receiver``,
+   docs/design-sound-receiver.md); steps 2-3 below do not apply to it.
 2. **Proof** (``switched.certify_switched``, ``lyapunov="age"``): the tick-rate switched-system LMI
    (Lyapunov matrices indexed by the held-sample age, one LMI per admissible age transition of the
    FIFO/drop-stale hold and per rho vertex): exponential stability and
@@ -291,5 +294,13 @@ def sound_design(problem, *, order: int = 6, controller: DOFController | None = 
 @register_method("sound")
 def sound_method(problem) -> MethodOutput:
     """Registry entry of ``method="sound"`` (:func:`sound_design`; M = ``problem.trigger.certified_missed``)."""
+    if problem.sound.route == "receiver":
+        from .sound_receiver import receiver_certificate_dict, receiver_design
+
+        t0 = time.perf_counter()
+        ctrl, info = receiver_design(problem)
+        info["design_seconds"] = time.perf_counter() - t0
+        return MethodOutput(controller=ctrl, gamma=None, status="certified", info=info,
+                            certificate=receiver_certificate_dict(ctrl, problem, info))
     ctrl, gamma, info = sound_design(problem, max_missed=problem.trigger.certified_missed)
     return MethodOutput(controller=ctrl, gamma=gamma, status="certified", info=info)
