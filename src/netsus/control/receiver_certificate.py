@@ -364,10 +364,13 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
     mode, xi = Mode(0, ()), np.zeros(lp.dim(Mode(0, ())))
     np_err = np.seterr(over="ignore", invalid="ignore")
     acc, cnt = np.zeros(3 * n + 1), np.zeros(3 * n + 1)
+    maps: dict = {}                                     # tick_map per transition, built once
     for k in range(4000 * lp.N):
         opts = by_src[mode]
         tr = opts[rng.integers(len(opts))]
-        A, _, y, extra, _u = tick_map(lp, tr, 1.0, 1.0)
+        if tr not in maps:
+            maps[tr] = tick_map(lp, tr, 1.0, 1.0)
+        A, _, y, extra, _u = maps[tr]
         z = list(xi) + [0.0] * len(extra)
         xi = A @ np.array(z)
         xi[:n] += Gv @ rng.standard_normal(n)

@@ -1,0 +1,46 @@
+"""Mean-square certificate of a designed receiver under i.i.d. uniform delays (netsus.control.random_certificate).
+
+python examples/bound/random_certificate.py PROBLEM.toml RECEIVER.json [--pieces K] [--rho-min R] [--rho-max R]
+                                            [--margin M] [--jobs J] [--out FILE.json]
+
+PROBLEM.toml is the design problem of the receiver route (examples/sound/*_problem_receiver.toml),
+RECEIVER.json its certificate (netsus design --out). Proves, piece by piece (one LMI per chain state of
+the random FIFO channel, every LMI re-checked in numpy), a bound on the long-run Wk RMS for delays
+independent per packet and uniform on the problem's interval and every constant effectiveness in
+[R_min, R_max] (default the problem's), and compares it with passive. Prints JSON; --out writes it.
+"""
+import argparse
+import json
+import sys
+
+from netsus._io import atomic_write_json
+from netsus.control import is_receiver, load_controller
+from netsus.control.random_certificate import certify_receiver_random_pieces
+from netsus.design import DesignError, load_problem
+from netsus.design.sound_receiver import bound_problem
+
+ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+ap.add_argument("problem")
+ap.add_argument("receiver")
+ap.add_argument("--pieces", type=int, default=16)
+ap.add_argument("--rho-min", type=float, default=None)
+ap.add_argument("--rho-max", type=float, default=None)
+ap.add_argument("--margin", type=float, default=1e-5)
+ap.add_argument("--jobs", type=int, default=1)
+ap.add_argument("--out", default=None)
+a = ap.parse_args()
+try:
+    p = load_problem(a.problem)
+    ctrl = load_controller(a.receiver)
+    if not is_receiver(ctrl):
+        raise ValueError(f"{a.receiver}: not a time-stamped receiver (a DOFC: see netsus analyze --random-delay)")
+    lo = p.faults.effectiveness_min if a.rho_min is None else a.rho_min
+    hi = p.faults.effectiveness_max if a.rho_max is None else a.rho_max
+    out = certify_receiver_random_pieces(ctrl, bound_problem(p), "wk", rho_range=(lo, hi), pieces=a.pieces,
+                                         margin=a.margin, jobs=a.jobs)
+except (ValueError, DesignError) as err:
+    sys.exit(f"random_certificate.py: {err}")
+out["receiver"] = a.receiver
+if a.out:
+    atomic_write_json(a.out, out, strict=True)
+print(json.dumps(out, indent=1))

@@ -1,0 +1,263 @@
+"""A certificate for the time-stamped receiver under *random* delays and any effectiveness path.
+
+:mod:`netsus.control.receiver_certificate` proves a bound for every delay pattern, including patterns an
+adversary picks knowing the road and the state. The simulations, and the random-delay limit the receiver
+is measured against (``netsus bound``, ``random_delay``), draw each packet's delay independently, uniform
+on ``[delay_min, delay_max]``. For that law the loop is a Markov jump linear system
+(:mod:`netsus.control.random_delay`: the FIFO channel's chain, :func:`netsus.network.fifo_chain.fifo_chain`,
+one transition ``s -> s'`` with probability ``p`` per tick, ``xi' = A xi + v``, cost ``|F xi|^2 + c``). This
+module proves, with one Lyapunov matrix ``P_s`` per chain state and a margin ``delta > 0``::
+
+    P_s - delta I - sum over transitions s -> s' of  p (A' P_s' A + F' F)  >=  0          (every s, every vertex)
+
+at every vertex of ``(rho at the sample, rho over the tick)`` in ``[rho_min, rho_max]^2`` (both enter
+``A`` and ``F`` multi-affinely, :func:`netsus.control.receiver_certificate.tick_map`, and the left side is
+matrix-concave in each of them, so the vertices cover the box). Then, for ``V = E[xi' P_s xi]``, every
+effectiveness path ``rho`` with values in the interval, constant over each controller tick and varying
+arbitrarily from tick to tick (independent of the future delays), gives
+
+    E V(n+1) <= E V(n) - E cost(n) - delta E|xi_n|^2 + sum over transitions p P(state_n = s) tr(P_s' Q)
+
+so the loop is mean-square exponentially stable and its long-run mean square of the output is at most
+
+    ( sum over transitions of  pi_s p (tr(P_s' Q) + c) ) / T,
+
+``pi`` the chain's long-run law (the bound is the dual of the stationary second-moment equation of
+:mod:`netsus.control.jump_moments`: Costa, Fragoso & Marques, *Discrete-Time Markov Jump Linear Systems*,
+Springer 2005, ch. 4, the H2 control; with ``rho_min = rho_max`` its optimum is the exact mean square, which
+the tests check). The bound is minimised by Clarabel in the error coordinates and scaling of
+:func:`~netsus.control.receiver_certificate.certify_receiver` and re-checked in numpy (every ``P_s > 0``,
+every block's least eigenvalue ``>= -delta / 2``); a failed solve or re-check is a ``DesignError``.
+
+What it covers and what not: independent uniform delays (the simulator's :class:`netsus.network.UniformDelay`
+on a FIFO channel), every sample sent (periodic transmission; the silence rule of a receiver never fires
+then, see :mod:`netsus.design.sound_receiver`), no loss; any rho path in the interval, the paper's
+``rho(t) = 0.6 + 0.3 sin(0.2 t)`` and abrupt faults included. It is not a worst case over delay patterns.
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .receiver_certificate import (CLARABEL_SETTINGS, Mode, ReceiverCertificate, Transition, _scales,
+                                   automaton, closed_loop, tick_map)
+
+__all__ = ["certify_receiver_random", "certify_receiver_random_pieces"]
+
+
+def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
+                            solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
+    """Prove the mean-square bound of the module docstring for ``ctrl`` on ``problem``.
+
+    ``ctrl``: a stationary-gain :class:`netsus.control.timestamped.TimeStampedLQG`; ``problem`` its
+    :class:`netsus.bound.BoundProblem` (tick model, delay interval); ``rho_range`` [dimensionless] the
+    effectiveness interval; ``margin`` the decrease ``delta`` asked per tick (scaled coordinates, V in units
+    of the passive cost per tick; the re-check proves half of it). Returns a :class:`ReceiverCertificate`
+    (``info["delay_model"] = "iid_uniform"``). Raises ``ValueError`` for bad input,
+    :class:`netsus.design.errors.InfeasibleError` when no such ``P_s`` exists,
+    :class:`netsus.design.errors.SolverError` for a solver failure and
+    :class:`netsus.design.errors.RecheckError` when the point fails the numpy re-check.
+    """
+    import cvxpy as cp
+
+    from ..design._sdp import LmiCheck, raise_on_failures, recheck
+    from ..design.errors import InfeasibleError, SolverError
+
+    lo, hi = (float(v) for v in rho_range)
+    if not (0.0 < lo <= hi):
+        raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
+        raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
+    delta = float(margin)
+    js = _setup_jump(ctrl, problem, output)
+    states, dims, trans, scaled, Qs, weights = js.states, js.dims, js.trans, js.scaled, js.Qs, js.weights
+    lp, cn, pas_ms = js.lp, js.cn, js.passive_ms
+    P = [cp.Variable((d, d), symmetric=True) for d in dims]
+    out_of: dict = {}
+    for t in trans:
+        out_of.setdefault(t[0], []).append(t)
+    verts = sorted({lo, hi})
+    blocks = []                                          # (state, rs, rt, [(p, j, As, Fs)])
+    for i, outs in sorted(out_of.items()):
+        rss = verts if states[i].phase == 0 else [verts[-1]]
+        for rs in rss:
+            for rt in verts:
+                blocks.append((i, rs, rt, [(p, j, *scaled(i, j, tr, rs, rt)) for (_i, j, p, tr) in outs]))
+
+    def lmi(b, Pv, backend):
+        i, _rs, _rt, terms = b
+        M = Pv[i] - delta * np.eye(dims[i])
+        for p, j, As, Fs in terms:
+            M = M - p * (As.T @ Pv[j] @ As + Fs.T @ Fs)
+        return 0.5 * (M + M.T) if backend == "numpy" else M
+
+    def objective(Pv, trace):
+        return sum(w * trace(Pv[j], Qs[(i, j)]) for (i, j), w in weights.items())
+
+    obj = objective(P, lambda A, B: cp.trace(A @ B))
+    cons = [P[i] >> delta * np.eye(d) for i, d in enumerate(dims)]
+    cons += [lmi(b, P, "cvxpy") >> 0 for b in blocks]
+    prob = cp.Problem(cp.Minimize(obj), cons)
+    where = (f"i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho path in "
+             f"[{lo:g}, {hi:g}]")
+    kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
+    t0 = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            prob.solve(solver=solver, verbose=verbose, **kw)
+    except cp.error.SolverError as err:
+        raise SolverError(f"random-delay receiver certificate: the solver failed ({err}); nothing is proven for "
+                          f"{where}") from err
+    secs = time.perf_counter() - t0
+    status = str(prob.status)
+    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        raise InfeasibleError(f"random-delay receiver certificate: infeasible ({status}): no mean-square decrease "
+                              f"with one quadratic form per channel state for {where}; nothing is proven")
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        raise SolverError(f"random-delay receiver certificate: solver status {status!r}; nothing is proven for {where}")
+    Pv = [0.5 * (x.value + x.value.T) for x in P]
+    margins, failures = recheck([LmiCheck(f"P{i}", Pv[i], "pos") for i in range(len(Pv))])
+    for b in blocks:
+        ev = float(np.linalg.eigvalsh(lmi(b, Pv, "numpy"))[0])
+        name = f"state {b[0]} {states[b[0]]}, rho {b[1]:g}/{b[2]:g}"
+        margins[name] = ev
+        if ev < -0.5 * delta:
+            failures.append((name, -ev))
+    raise_on_failures(failures, "random-delay receiver certificate")
+    val = objective(Pv, lambda A, B: float(np.sum(A * B.T)))
+    ms = (cn * val + lp.noise_int) / lp.T
+    rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
+    claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
+             f"(FIFO channel, every sample sent) and every effectiveness path in [{lo:g}, {hi:g}], constant over each "
+             f"controller tick of {lp.T:g} s and otherwise arbitrary (independent of the future delays): mean-square "
+             f"exponentially stable, and the long-run RMS of {output} is at most {rms:.6g} ({rms / pas:.4f} x passive)")
+    return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
+                               ratio=rms / pas, claim=claim, modes=len(states), transitions=len(trans),
+                               lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs, status=status,
+                               info={"delay_model": "iid_uniform", "rho_range": [lo, hi],
+                                     "margin_proven": delta / 2, "cost_unit": cn, "noise_int": lp.noise_int,
+                                     "fault": "any path in the interval (constant over each tick)"})
+
+
+@dataclass
+class _JumpSetup:
+    """The receiver's Markov jump system in the certificate's coordinates (error coordinates, scaled)."""
+
+    lp: object
+    n: int
+    states: list
+    dims: list
+    trans: list                     # (src, dst, p, Transition)
+    scaled: object                  # (src, dst, Transition, rho_s, rho_t) -> (A, F) scaled
+    Qs: dict                        # (src, dst) -> plant noise in the destination's scaled coordinates
+    weights: dict                   # (src, dst) -> pi_src p summed over the transitions
+    cn: float                       # passive cost per tick [output units^2 s]: the unit of V
+    passive_ms: float
+
+
+def _setup_jump(ctrl, problem, output) -> _JumpSetup:
+    from ..bound.ages import uniform_delay_cdf
+    from ..bound.core import _setup
+    from ..network.fifo_chain import fifo_chain
+
+    if problem.sensor_noise_rms != 0:
+        raise ValueError(f"sensor_noise_rms = {problem.sensor_noise_rms:g} m/s^2: this certificate is written for "
+                         f"the bound's noise-free accelerometer (0)")
+    lp = closed_loop(ctrl, problem, output)
+    n, N = lp.n, lp.N
+    chain = fifo_chain(N, uniform_delay_cdf(lp.T, problem.delay_min, problem.delay_max))
+    states = [Mode(s.phase, (False,) * s.m) for s in chain.states]
+    dims = [lp.dim(md) for md in states]
+    trans = [(i, j, p, Transition.step(states[i], False if states[i].phase == 0 else None, k, N))
+             for (i, j, k, p) in chain.transitions]
+    d_min, d_max = problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max)
+    sc = _scales(lp, automaton(N, d_min, d_max, silence=False), 0.0)
+    head = np.concatenate([sc[n:2 * n], sc[2 * n:3 * n]])
+    I_n, Z = np.eye(n), np.zeros((n, n))
+    T2, T2i = np.block([[Z, I_n], [I_n, -I_n]]), np.block([[I_n, I_n], [I_n, Z]])   # [xhat; xbar - xhat]
+
+    def D(m):
+        return np.concatenate([head, np.full(m, sc[-1])])
+
+    pas_ms = _setup(problem)[0].passive_ms[output]
+    cn = max(pas_ms * lp.T - lp.noise_int, 1e-12 * pas_ms * lp.T)
+    Q2 = T2[:, :n] @ lp.Qd @ T2[:, :n].T
+
+    def scaled(i, j, tr, rs, rt):
+        A, F, _y, extra, _u = tick_map(lp, tr, rs, rt)
+        if extra:
+            raise ValueError(f"tick map with extra columns {extra}: not written for this certificate")
+        A, F = A.copy(), F.copy()
+        A[:, :2 * n] = A[:, :2 * n] @ T2i
+        A[:2 * n, :] = T2 @ A[:2 * n, :]
+        F[:, :2 * n] = F[:, :2 * n] @ T2i
+        Ds, Dd = D(states[i].m), D(states[j].m)
+        return (A * Ds[None, :]) / Dd[:, None], F * Ds[None, :] / math.sqrt(cn)
+
+    Qs, weights = {}, {}
+    for (i, j, p, _tr) in trans:
+        Dd = D(states[j].m)
+        Qf = np.zeros((dims[j], dims[j]))
+        Qf[:2 * n, :2 * n] = (Q2 / Dd[:2 * n, None]) / Dd[None, :2 * n]
+        Qs[(i, j)] = Qf
+        weights[(i, j)] = weights.get((i, j), 0.0) + float(chain.pi[i]) * p
+    return _JumpSetup(lp=lp, n=n, states=states, dims=dims, trans=trans, scaled=scaled, Qs=Qs, weights=weights,
+                      cn=cn, passive_ms=pas_ms)
+
+
+
+def _piece(args):
+    ctrl, problem, output, rng, margin = args
+    return certify_receiver_random(ctrl, problem, output, rho_range=rng, margin=margin)
+
+
+def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 16,
+                                   margin: float = 1e-5, jobs: int = 1) -> dict:
+    """:func:`certify_receiver_random` on ``pieces`` equal pieces of ``rho_range``, each its own LMI.
+
+    Each piece covers every effectiveness path inside it (arbitrary from tick to tick), so together they
+    cover every *constant* rho in the range (a path that crosses pieces is not covered), with the RMS of
+    ``output`` at most the largest piece bound: ``ratio`` (x passive), ``never_worse_than_passive``.
+    ``jobs > 1`` solves pieces in that many processes. Returns plain data (``pieces``: per piece the range,
+    ratio, status, seconds); a piece that fails raises its ``DesignError``, naming the piece.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ..design.errors import DesignError
+
+    if isinstance(pieces, bool) or not isinstance(pieces, (int, np.integer)) or not (1 <= pieces <= 200):
+        raise ValueError(f"pieces = {pieces!r} must be an integer in [1, 200]")
+    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
+        raise ValueError(f"jobs = {jobs!r} must be an integer >= 1")
+    lo, hi = (float(v) for v in rho_range)
+    if not (0.0 < lo <= hi):
+        raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
+    edges = np.linspace(lo, hi, int(pieces) + 1)
+    ranges = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])]
+    tasks = [(ctrl, problem, output, r, margin) for r in ranges]
+    t0 = time.perf_counter()
+    certs = []
+    try:
+        if jobs == 1:
+            certs = [_piece(t) for t in tasks]
+        else:
+            with ProcessPoolExecutor(max_workers=int(jobs)) as ex:
+                certs = list(ex.map(_piece, tasks))
+    except DesignError as err:
+        raise type(err)(f"random-delay receiver certificate, {pieces} pieces of [{lo:g}, {hi:g}]: {err}") from err
+    worst = max(certs, key=lambda c: c.ratio)
+    claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
+             f"(FIFO channel, every sample sent) and every constant effectiveness in [{lo:g}, {hi:g}] (and every "
+             f"path inside one of {pieces} equal pieces): mean-square exponentially stable, and the long-run RMS of "
+             f"{output} is at most {worst.rms_bound:.6g} ({worst.ratio:.4f} x passive)")
+    return {"proven": all(c.proven for c in certs), "output": output, "delay_model": "iid_uniform",
+            "rho_range": [lo, hi], "ratio": worst.ratio, "rms_bound": worst.rms_bound,
+            "passive_rms": worst.passive_rms, "never_worse_than_passive": worst.ratio <= 1.0, "claim": claim,
+            "seconds": time.perf_counter() - t0,
+            "pieces": [{"rho_range": c.info["rho_range"], "ratio": c.ratio, "status": c.status,
+                        "solve_s": c.solve_s, "min_margin": c.min_margin} for c in certs]}
