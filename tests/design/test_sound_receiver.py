@@ -42,7 +42,7 @@ def _small(path=FAST, **sound):
 
 @pytest.fixture(scope="module")
 def designed():
-    return design(_small())
+    return design(_small(random_delay_pieces=1))
 
 
 def test_bound_problem_is_the_design_problem():
@@ -74,6 +74,11 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
     assert c["ratio"] >= worst - 1e-9
     rd = res.certificate["checks"]["random_delay"]["rho_max"]
     assert c["ratio"] >= rd["ratio"]["wk"] - 1e-9
+    # the mean-square certificate for i.i.d. delays lies between the exact random-delay figure and the
+    # every-pattern bound (it covers fewer delay sequences)
+    rnd = c["random_delay_certificate"]
+    assert rnd["proven"] and rd["ratio"]["wk"] <= rnd["ratio"] <= c["ratio"] + 1e-9
+    assert "i.i.d." in c["statement"] or "independent per packet" in c["statement"]
     # the fast receiver's exact random-delay figures of docs/bound.md section 13 (within the budgets)
     assert rd["ratio"]["travel"] <= 1.0 and rd["ratio"]["tyre"] <= 1.0
     # the limit it is measured against is netsus bound's random-delay limit at the same budgets

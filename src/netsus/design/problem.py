@@ -297,6 +297,9 @@ class SoundOptions:
         is designed to (absent: the objective's travel_rms_budget / tyre_rms_budget, which the exact
         random-delay figures must meet); a design budget a little below the objective's leaves room for
         the robust filter (``netsus.control.TimeStampedLQG.from_bound``, docs/design-sound-receiver.md)
+    random_delay_pieces : receiver route only: also prove the mean-square bound for i.i.d. uniform delays
+        on this many equal pieces of the effectiveness interval (``netsus.control.random_certificate``);
+        0 (default) skips it (it costs about 4 min per piece on the paper network)
     """
 
     route: str = "lqg"
@@ -321,12 +324,13 @@ class SoundOptions:
     silence: float | None = None
     design_travel_budget: float | None = None
     design_tyre_budget: float | None = None
+    random_delay_pieces: int = 0
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
             raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
         for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1), ("tune_delay_step", 1),
-                         ("certify_order", 0)):
+                         ("certify_order", 0), ("random_delay_pieces", 0)):
             val = getattr(self, name)
             if isinstance(val, bool) or int(val) != val or val < lo:
                 raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")

@@ -19,7 +19,9 @@ section 13. Steps (every figure exact, none from a simulation):
    RMS travel and tyre load at ``rho_max`` must meet the objective's budgets; the Wk improvement
    there is reported against the random-delay limit of ``netsus bound`` at the same budgets (its
    ``random_delay.improvement_pct``, the dual bound; and its ``achievable`` figure), and at ``rho_min``.
-4. **Proof** (:func:`netsus.control.receiver_certificate.certify_receiver_pieces`): a guaranteed-cost
+4. **Proof** (:func:`netsus.control.receiver_certificate.certify_receiver_pieces`; with ``[sound]
+   random_delay_pieces > 0`` also :func:`netsus.control.random_certificate.certify_receiver_random_pieces`,
+   the mean-square bound for i.i.d. uniform delays): a guaranteed-cost
    LMI over the receiver's exact switched model (one Lyapunov matrix per delivery phase; every FIFO
    delay pattern in ``[delay_min, delay_max]``, periodic transmission), solved on ``[sound]
    rho_pieces`` equal pieces of the effectiveness interval, each re-checked in numpy: exponential
@@ -196,6 +198,12 @@ def receiver_design(problem: DesignProblem):
                                    pieces=opts.rho_pieces)
     if not cert.proven:                                 # certify_receiver raises first; never return unproven
         raise InfeasibleError(f"sound receiver route: the certificate is not proven ({cert.status})")
+    random_cert = None
+    if opts.random_delay_pieces:
+        from ..control.random_certificate import certify_receiver_random_pieces
+
+        random_cert = certify_receiver_random_pieces(periodic, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
+                                                     pieces=opts.random_delay_pieces)
     info = {
         "route": "receiver", "build_seconds": t_build, "check_seconds": t_check, "solve_seconds": cert.solve_s,
         "receiver_options": {k: getattr(opts, k) for k in ("filter_effectiveness", "force_scale", "force_noise",
@@ -217,6 +225,7 @@ def receiver_design(problem: DesignProblem):
                             "with the newest that arrived) at the same budgets; 'achievable' is the bound's own "
                             "time-stamped receiver (FIFO)"},
         "receiver_certificate": cert.to_dict(),
+        "random_delay_certificate": random_cert,
     }
     return ctrl, info
 
@@ -232,6 +241,10 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
             f"in numpy, {problem.sound.rho_pieces} piece(s)): {rc['claim']}; i.e. for {scope} in "
             f"[{f.effectiveness_min:g}, {f.effectiveness_max:g}] the Wk-weighted RMS acceleration is at most "
             f"{rc['ratio']:.4f} x passive ({'never worse than passive' if rc['never_worse_than_passive'] else 'the bound is ABOVE passive: never-worse is not proven'}).")
+    rnd = info.get("random_delay_certificate")
+    if rnd is not None:
+        stmt += (f" And, by the mean-square LMI of netsus.control.random_certificate ({len(rnd['pieces'])} piece(s)), "
+                 f"{rnd['claim']} ({'never worse than passive' if rnd['never_worse_than_passive'] else 'ABOVE passive'}).")
     validated = (f"Exact, not part of the proof: {info['constant_delay']['loops']} constant-delay loops stable, worst Wk "
                  f"{info['constant_delay']['worst_wk_improvement_pct']:+.3f} %; i.i.d. uniform delays at rho = "
                  f"{rd['rho_max']['rho']:g}: Wk {rd['rho_max']['wk_improvement_pct']:+.3f} % "
@@ -284,6 +297,7 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                                      "dynamic": "NOT certified (validated by simulation only)",
                                      "integral": "NOT certified: the paper's windowed integral trigger is validated by "
                                                  "simulation only"},
+                        "random_delay_certificate": rnd,
                         "validated": validated, "not_proven": not_proven},
     }
     return _clean(cert)
