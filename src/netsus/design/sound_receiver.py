@@ -38,6 +38,9 @@ the system the LMI is solved for (``tests/design/test_sound_receiver.py`` checks
 the two give the same force, sample for sample). Under an event trigger the rule acts; that loop is
 validated by simulation only.
 
+``[faults] vertices`` (the DOFC polytope of eq. 20) are not used: the proof covers the whole
+effectiveness interval. ``design(..., certify=False)`` does not skip the proof: it is the design.
+
 Scope, stated in the certificate: periodic transmission only (the relative-trigger automaton of
 ``certify_receiver`` does not solve for these receivers); a constant unknown fault when ``rho_pieces > 1``
 (``[faults] rate_max = 0`` is required then); no slow-fault (rate) claim (the dwell-time certificate
