@@ -18,7 +18,6 @@ are clipped to [0, 1] (the controller saturates at the nearest vertex).
 """
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -175,14 +174,15 @@ class DOFController:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "DOFController":
-        p = Path(path)
-        if not p.is_file():
-            raise ValueError(f"controller file {str(p)!r} does not exist")
-        with open(p) as fh:
-            d = json.load(fh)
-        if "controller" in d and "vertices" not in d:
-            d = d["controller"]
-        return cls.from_dict(d)
+        """Read a DOFC or certificate file (:func:`netsus.control.load_controller`); a receiver's file is a
+        ``ValueError``."""
+        from .files import load_controller
+
+        c = load_controller(path)
+        if not isinstance(c, cls):
+            raise ValueError(f"controller file {str(path)!r} holds a {type(c).__name__}, not a DOFController "
+                             f"(netsus.control.load_controller reads either)")
+        return c
 
 
 # JSON written atomically (temporary file, then rename); the name other modules import.

@@ -43,8 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .receiver_certificate import (CLARABEL_SETTINGS, Mode, ReceiverCertificate, Transition, _scales,
-                                   automaton, closed_loop, tick_map)
+from .receiver_certificate import (CLARABEL_SETTINGS, ReceiverCertificate, _Coordinates, _cost_unit, _piece_cores,
+                                   _scales, automaton, closed_loop, tick_map)
 
 __all__ = ["certify_receiver_random", "certify_receiver_random_pieces"]
 
@@ -161,54 +161,34 @@ class _JumpSetup:
 
 
 def _setup_jump(ctrl, problem, output) -> _JumpSetup:
-    from ..bound.ages import uniform_delay_cdf
-    from ..bound.core import _setup
-    from ..network.fifo_chain import fifo_chain
+    from .random_delay import receiver_chain
 
     if problem.sensor_noise_rms != 0:
         raise ValueError(f"sensor_noise_rms = {problem.sensor_noise_rms:g} m/s^2: this certificate is written for "
                          f"the bound's noise-free accelerometer (0)")
     lp = closed_loop(ctrl, problem, output)
     n, N = lp.n, lp.N
-    chain = fifo_chain(N, uniform_delay_cdf(lp.T, problem.delay_min, problem.delay_max))
-    states = [Mode(s.phase, (False,) * s.m) for s in chain.states]
-    dims = [lp.dim(md) for md in states]
-    trans = [(i, j, p, Transition.step(states[i], False if states[i].phase == 0 else None, k, N))
-             for (i, j, k, p) in chain.transitions]
+    chain, states, dims, trans = receiver_chain(lp, problem)
     d_min, d_max = problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max)
-    sc = _scales(lp, automaton(N, d_min, d_max, silence=False), 0.0)
-    head = np.concatenate([sc[n:2 * n], sc[2 * n:3 * n]])
-    I_n, Z = np.eye(n), np.zeros((n, n))
-    T2, T2i = np.block([[Z, I_n], [I_n, -I_n]]), np.block([[I_n, I_n], [I_n, Z]])   # [xhat; xbar - xhat]
-
-    def D(m):
-        return np.concatenate([head, np.full(m, sc[-1])])
-
-    pas_ms = _setup(problem)[0].passive_ms[output]
-    cn = max(pas_ms * lp.T - lp.noise_int, 1e-12 * pas_ms * lp.T)
-    Q2 = T2[:, :n] @ lp.Qd @ T2[:, :n].T
+    co = _Coordinates.of(n, _scales(lp, automaton(N, d_min, d_max, silence=False), 0.0), error=True)
+    pas_ms, cn = _cost_unit(lp, problem, output)
 
     def scaled(i, j, tr, rs, rt):
         A, F, _y, extra, _u = tick_map(lp, tr, rs, rt)
         if extra:
             raise ValueError(f"tick map with extra columns {extra}: not written for this certificate")
-        A, F = A.copy(), F.copy()
-        A[:, :2 * n] = A[:, :2 * n] @ T2i
-        A[:2 * n, :] = T2 @ A[:2 * n, :]
-        F[:, :2 * n] = F[:, :2 * n] @ T2i
-        Ds, Dd = D(states[i].m), D(states[j].m)
+        A, F = co.change(A, True), co.change(F, False)
+        Ds, Dd = co.D(states[i].m), co.D(states[j].m)
         return (A * Ds[None, :]) / Dd[:, None], F * Ds[None, :] / math.sqrt(cn)
 
     Qs, weights = {}, {}
     for (i, j, p, _tr) in trans:
-        Dd = D(states[j].m)
         Qf = np.zeros((dims[j], dims[j]))
-        Qf[:2 * n, :2 * n] = (Q2 / Dd[:2 * n, None]) / Dd[None, :2 * n]
+        Qf[:2 * n, :2 * n] = co.plant_noise(lp.Qd, states[j].m)
         Qs[(i, j)] = Qf
         weights[(i, j)] = weights.get((i, j), 0.0) + float(chain.pi[i]) * p
     return _JumpSetup(lp=lp, n=n, states=states, dims=dims, trans=trans, scaled=scaled, Qs=Qs, weights=weights,
                       cn=cn, passive_ms=pas_ms)
-
 
 
 def _piece(args):
@@ -237,9 +217,7 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
-    edges = np.linspace(lo, hi, int(pieces) + 1)
-    ranges = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])]
-    tasks = [(ctrl, problem, output, r, margin) for r in ranges]
+    tasks = [(ctrl, problem, output, r, margin) for r in _piece_cores(lo, hi, int(pieces))]
     t0 = time.perf_counter()
     certs = []
     try:

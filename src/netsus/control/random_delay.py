@@ -30,8 +30,8 @@ import numpy as np
 from ..network.fifo_chain import fifo_chain
 from .jump_moments import JumpTransition, path_moments, quadratic_in_rho, stationary_moments
 
-__all__ = ["receiver_mean_squares", "held_loop_mean_squares", "receiver_jump_system", "held_loop_jump_system",
-           "random_delay_rows"]
+__all__ = ["receiver_mean_squares", "held_loop_mean_squares", "receiver_chain", "receiver_jump_system",
+           "held_loop_jump_system", "random_delay_rows"]
 
 
 def _check_rho(rho) -> None:
@@ -50,27 +50,36 @@ def _summary(cost: dict, pm: dict, T: float, radius) -> dict:
 
 
 # --------------------------------------------------------------------------- receiver
+def receiver_chain(lp, problem):
+    """The random FIFO channel of ``problem`` (uniform delays, every sample sent) as the receiver loop ``lp``
+    (:func:`netsus.control.receiver_certificate.closed_loop`) sees it: ``(chain, modes, dims, transitions)``,
+    ``modes[i]`` the receiver mode of chain state ``i`` (its samples in flight, all sent), ``dims[i]`` its
+    state size and ``transitions`` the list of ``(i, j, p, Transition)`` in the chain's order."""
+    from ..bound.ages import uniform_delay_cdf
+    from .receiver_certificate import Mode, Transition
+
+    chain = fifo_chain(lp.N, uniform_delay_cdf(lp.T, problem.delay_min, problem.delay_max))
+    modes = [Mode(s.phase, (False,) * s.m) for s in chain.states]
+    trans = [(i, j, p, Transition.step(modes[i], False if modes[i].phase == 0 else None, k, lp.N))
+             for (i, j, k, p) in chain.transitions]
+    return chain, modes, [lp.dim(md) for md in modes], trans
+
+
 def receiver_jump_system(ctrl, problem, outputs=("wk", "travel", "tyre")):
     """``(chain, dims, make(rho) -> transitions, passive_ms)`` of the fixed-gain receiver on ``problem``
     (a :class:`netsus.bound.BoundProblem`) with uniform delays in its ``[delay_min, delay_max]``."""
-    from ..bound.ages import uniform_delay_cdf
     from ..bound.core import _setup
-    from .receiver_certificate import Mode, Transition, closed_loop, tick_map
+    from .receiver_certificate import closed_loop, tick_map
 
     loops = {o: closed_loop(ctrl, problem, o) for o in outputs}
     lp = loops[outputs[0]]
-    chain = fifo_chain(lp.N, uniform_delay_cdf(lp.T, problem.delay_min, problem.delay_max))
-    dims = [lp.dim(Mode(s.phase, (False,) * s.m)) for s in chain.states]
+    chain, _modes, dims, rtr = receiver_chain(lp, problem)
     Qn = np.zeros((2 * lp.n, 2 * lp.n))
     Qn[:lp.n, :lp.n] = lp.Qd
-    rtr = []
-    for (i, j, k, p) in chain.transitions:
-        s = chain.states[i]
-        rtr.append((Transition.step(Mode(s.phase, (False,) * s.m), False if s.phase == 0 else None, k, lp.N), p))
 
     def make(rho: float):
         out = []
-        for (i, j, _k, p), (tr, _p) in zip(chain.transitions, rtr):
+        for (i, j, p, tr) in rtr:
             A, F, _y, extra, _u = tick_map(lp, tr, rho, rho)
             Fs = {o: (F if o == outputs[0] else tick_map(loops[o], tr, rho, rho)[1]) for o in outputs}
             Ce = np.array([[lp.R]]) if "noise" in extra else np.zeros((0, 0))

@@ -409,6 +409,58 @@ def _decay(blocks, Pv: dict, lp: _Loop) -> float:
     return lam
 
 
+@dataclass(frozen=True)
+class _Coordinates:
+    """The coordinates the LMIs are written in: ``T2`` on the first 2n (``[xbar; xhat]``, or in error
+    coordinates ``[xhat; xbar - xhat]``; ``T2i`` its inverse), then a diagonal scaling (``head`` on the
+    first 2n, the innovation scale ``r`` on each sample in flight), from :func:`_scales`' ``sc``."""
+
+    n: int
+    T2: np.ndarray
+    T2i: np.ndarray
+    head: np.ndarray
+    r: float
+
+    @classmethod
+    def of(cls, n: int, sc: np.ndarray, error: bool) -> "_Coordinates":
+        if not error:
+            return cls(n, np.eye(2 * n), np.eye(2 * n), sc[:2 * n], float(sc[-1]))
+        I, Z = np.eye(n), np.zeros((n, n))
+        return cls(n, np.block([[Z, I], [I, -I]]), np.block([[I, I], [I, Z]]),
+                   np.concatenate([sc[n:2 * n], sc[2 * n:3 * n]]), float(sc[-1]))
+
+    def D(self, m: int) -> np.ndarray:
+        """``xi = D xi_scaled`` (elementwise) for a mode with ``m`` samples in flight."""
+        return np.concatenate([self.head, np.full(m, self.r)])
+
+    def change(self, M: np.ndarray, state_rows: bool) -> np.ndarray:
+        """``M`` (columns ``[xi_src; extra]``; rows the next state when ``state_rows``) in these
+        coordinates before scaling: ``T M T^-1`` on the first 2n rows and columns."""
+        n = self.n
+        M = M.copy()
+        M[:, :2 * n] = M[:, :2 * n] @ self.T2i
+        if state_rows:
+            M[:2 * n, :] = self.T2 @ M[:2 * n, :]
+        return M
+
+    def plant_noise(self, Qd: np.ndarray, m: int) -> np.ndarray:
+        """The plant noise ``Qd`` (it enters ``xbar``) on the first 2n scaled coordinates of a mode with
+        ``m`` samples in flight."""
+        n = self.n
+        Q2 = self.T2[:, :n] @ Qd @ self.T2[:, :n].T
+        Ds = self.D(m)[:2 * n]
+        return (Q2 / Ds[:, None]) / Ds[None, :]
+
+
+def _cost_unit(lp: _Loop, problem, output: str) -> tuple[float, float]:
+    """``(passive mean square of output, passive cost per tick)``: the latter, without the within-tick
+    noise term, is the unit the certificates' ``V`` is written in."""
+    from ..bound.core import _setup
+
+    pas_ms = _setup(problem)[0].passive_ms[output]
+    return pas_ms, max(pas_ms * lp.T - lp.noise_int, 1e-12 * pas_ms * lp.T)
+
+
 #: how the Lyapunov matrices depend on the mode
 LYAPUNOV = ("phase", "mode")
 #: Clarabel's settings for the certificate: the bound stops at 1e-7 relative (the re-check, not the
@@ -480,28 +532,18 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     if coordinates not in COORDINATES:
         raise ValueError(f"coordinates = {coordinates!r} is not allowed; use one of {COORDINATES}")
     err = coordinates == "error"
-    head = np.concatenate([sc[n:2 * n], sc[2 * n:3 * n]]) if err else sc[:2 * n]
-    T2, T2i = np.eye(2 * n), np.eye(2 * n)              # xi_new = T2 xi_old on the first 2n coordinates
-    if err:
-        I, Z = np.eye(n), np.zeros((n, n))
-        T2, T2i = np.block([[Z, I], [I, -I]]), np.block([[I, I], [I, Z]])
+    co = _Coordinates.of(n, sc, err)
+    T2 = co.T2
 
     def D(mode):                                        # xi = D xi_scaled
-        return np.concatenate([head, np.full(mode.m, sc[-1])])
+        return co.D(mode.m)
 
     def S(mode):                                        # xi_scaled = S xi (the module's xi)
         St = np.eye(lp.dim(mode))
         St[:2 * n, :2 * n] = T2
         return St / D(mode)[:, None]
 
-    def change(M, state_rows: bool):
-        """``M`` (columns ``[xi_src; extra]``; rows the next state when ``state_rows``) in the chosen
-        coordinates: ``T M T^-1`` on the first 2n rows and columns."""
-        M = M.copy()
-        M[:, :2 * n] = M[:, :2 * n] @ T2i
-        if state_rows:
-            M[:2 * n, :] = T2 @ M[:2 * n, :]
-        return M
+    change = co.change
 
     if lyapunov not in LYAPUNOV:
         raise ValueError(f"lyapunov = {lyapunov!r} is not allowed; use one of {LYAPUNOV}")
@@ -519,14 +561,10 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     gam = cp.Variable(nonneg=True) if lp.R > 0 else None
     cons, blocks, lmis = [], [], []
     Rs = lp.R / sc[-1] ** 2                             # the sensor noise variance, scaled
-    from ..bound.core import _setup
-    pas_ms = _setup(problem)[0].passive_ms[output]
-    cn = max(pas_ms * ctrl.T - lp.noise_int, 1e-12 * pas_ms * ctrl.T)  # passive cost per tick: the unit of V
+    pas_ms, cn = _cost_unit(lp, problem, output)
     Qs = {}                                             # the plant noise in each mode's scaled coordinates
-    Q2 = T2[:, :n] @ lp.Qd @ T2[:, :n].T                # the plant noise enters xbar
     for md in modes:
-        Ds = D(md)
-        Qs[md] = (Q2 / Ds[:2 * n, None]) / Ds[None, :2 * n]
+        Qs[md] = co.plant_noise(lp.Qd, md.m)
         cons.append(t[md.phase] >= cp.trace(P[md][:2 * n, :2 * n] @ Qs[md]))
 
     def block(b, Ps, Pd, tau, g, backend):
