@@ -297,9 +297,7 @@ def sound_method(problem) -> MethodOutput:
     if problem.sound.route == "receiver":
         from .sound_receiver import receiver_certificate_dict, receiver_design
 
-        t0 = time.perf_counter()
-        ctrl, info = receiver_design(problem)
-        info["design_seconds"] = time.perf_counter() - t0
+        ctrl, info = receiver_design(problem)          # design() adds the time to the certificate
         return MethodOutput(controller=ctrl, gamma=None, status="certified", info=info,
                             certificate=receiver_certificate_dict(ctrl, problem, info))
     ctrl, gamma, info = sound_design(problem, max_missed=problem.trigger.certified_missed)

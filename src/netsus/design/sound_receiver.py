@@ -117,21 +117,15 @@ def _check_scope(problem: DesignProblem) -> None:
                          f"acceleration; use objective = 'comfort' (--objective comfort)")
 
 
-def _ratios(ms: dict) -> dict:
-    return {k: ms["ratio"][k] for k in ms["ratio"]}
-
-
 def _limit(bp, fifo_solution) -> tuple[float, float]:
     """Wk improvement [%] of ``netsus bound``'s random-delay limit (``random_delay.improvement_pct``: the dual
-    bound of the "newest" information pattern) and of its achievable figure (the "fifo" receiver's primal),
-    as :func:`netsus.bound.core._random_delay` computes them, for ``bp``'s budgets."""
-    from ..bound.core import LAMBDA_FORCE_MIN, _budgets, _dual_record, _setup, random_delay_estimator
-    from ..bound.dual import maximise_dual
+    bound of the "newest" information pattern) and of its achievable figure (the "fifo" receiver's primal,
+    ``fifo_solution`` from :func:`netsus.bound.core.random_delay_solution`), as
+    :func:`netsus.bound.core._random_delay` reports them, for ``bp``'s budgets."""
+    from ..bound.core import _dual_record, random_delay_solution
 
-    model, tick = _setup(bp)
-    pm = model.passive_ms["wk"]
-    newest = maximise_dual(tick, random_delay_estimator(bp, tick, "newest"), "wk", pm,
-                           _budgets(bp, model.passive_ms), lambda_force_min=LAMBDA_FORCE_MIN)
+    tick, _est, newest = random_delay_solution(bp, "wk", "newest")
+    pm = tick.model.passive_ms["wk"]
     b = _dual_record("wk", newest, pm, None, None)["dual_bound"]
     a = _dual_record("wk", fifo_solution[2], pm, None, None)["primal_attained"]
     return 100.0 * (1.0 - b / math.sqrt(pm)), 100.0 * (1.0 - a / math.sqrt(pm))
@@ -219,7 +213,7 @@ def receiver_design(problem: DesignProblem):
                            "worst_at": {"delay_s": worst["delay_s"], "rho": worst["rho"]},
                            "max_travel_ratio": max(r["travel_ratio"] for r in rows),
                            "max_tyre_ratio": max(r["tyre_ratio"] for r in rows), "rows": rows},
-        "random_delay": {key: {"rho": r, "wk_improvement_pct": val["wk_improvement_pct"], "ratio": _ratios(val)}
+        "random_delay": {key: {"rho": r, "wk_improvement_pct": val["wk_improvement_pct"], "ratio": dict(val["ratio"])}
                          for (key, val), r in zip(rand.items(), (f.effectiveness_max, f.effectiveness_min))},
         "limit": {"wk_improvement_pct": limit_pct, "budgets": {"travel": bp.budget_travel, "tyre": bp.budget_tyre},
                   "fraction_of_limit": got_pct / limit_pct if limit_pct > 0 else None,
@@ -279,7 +273,9 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
         "gamma": None,
         "lmi_margins": {"min_margin": rc["min_margin"]},
         "sizes": {"modes": rc["modes"], "transitions": rc["transitions"], "lmis": rc["lmis"]},
-        "design": {k: v for k, v in info.items() if k != "receiver_certificate"},
+        # what "checks" and "certificate" carry is not repeated here
+        "design": {k: v for k, v in info.items() if k not in ("receiver_certificate", "random_delay_certificate",
+                                                               "constant_delay", "random_delay", "limit")},
         "checks": {"verdicts": {"constant-delay loops": "all stable, none worse than passive",
                                 "random-delay budgets": "met at rho_max"},
                    "constant_delay": info["constant_delay"], "random_delay": rd, "limit": lim},
