@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["JumpTransition", "JumpMoments", "stationary_moments", "path_moments", "quadratic_in_rho"]
+__all__ = ["JumpTransition", "JumpMoments", "PeriodicPathMoments", "stationary_moments", "path_moments",
+           "periodic_path_moments", "quadratic_in_rho"]
 
 
 @dataclass(frozen=True)
@@ -219,6 +220,21 @@ def quadratic_in_rho(make, rhos=(0.0, 0.5, 1.0), check: float = 0.3):
     return c
 
 
+def _stacked(plan, coef):
+    """The :func:`quadratic_in_rho` coefficients of every transition, stacked like ``plan``'s groups."""
+    return [{"A": [np.stack([coef[i]["A"][q] for i in g["idx"]]) for q in range(3)],
+             "F": {k: [np.stack([coef[i][k][q] for i in g["idx"]]) for q in range(3)] for k in plan.names}}
+            for g in plan.groups]
+
+
+def _install(plan, stk, rho: float) -> None:
+    """Put the maps at ``rho`` into ``plan`` (``C0 + rho C1 + rho^2 C2``)."""
+    r2 = rho * rho
+    for g, c in zip(plan.groups, stk):
+        g["A"] = c["A"][0] + rho * c["A"][1] + r2 * c["A"][2]
+        g["F"] = {k: v[0] + rho * v[1] + r2 * v[2] for k, v in c["F"].items()}
+
+
 def path_moments(dims, skeleton, coef, pi0, X0, rho_per_tick, average_from: int = 0) -> JumpMoments:
     """Run the second-moment recursion along ``rho_per_tick`` and average the cost per tick from tick
     ``average_from`` on.
@@ -232,18 +248,12 @@ def path_moments(dims, skeleton, coef, pi0, X0, rho_per_tick, average_from: int 
     if not 0 <= average_from < path.size:
         raise ValueError(f"average_from = {average_from} must lie in [0, {path.size}) (the path's ticks)")
     plan = _Plan(dims, skeleton)
-    stk = []
-    for g in plan.groups:
-        stk.append({"A": [np.stack([coef[i]["A"][q] for i in g["idx"]]) for q in range(3)],
-                    "F": {k: [np.stack([coef[i][k][q] for i in g["idx"]]) for q in range(3)] for k in plan.names}})
+    stk = _stacked(plan, coef)
     X = plan.from_states(X0)
     pi = np.asarray(pi0, float).copy()
     tot = {k: 0.0 for k in plan.names}
     for n, rho in enumerate(path):
-        r2 = rho * rho
-        for g, c in zip(plan.groups, stk):
-            g["A"] = c["A"][0] + rho * c["A"][1] + r2 * c["A"][2]
-            g["F"] = {k: v[0] + rho * v[1] + r2 * v[2] for k, v in c["F"].items()}
+        _install(plan, stk, float(rho))
         if n >= average_from:
             for k, v in plan.costs(X, pi).items():
                 tot[k] += v
@@ -251,3 +261,86 @@ def path_moments(dims, skeleton, coef, pi0, X0, rho_per_tick, average_from: int 
         pi = plan.law(pi)
     count = path.size - average_from
     return JumpMoments(cost={k: v / count for k, v in tot.items()}, X=plan.to_states(X), radius=None, residual=0.0)
+
+
+def _spectral(X) -> float:
+    """``max_s |X_s|_2`` of a tuple of symmetric matrices (stacks per size)."""
+    return max((float(np.abs(np.linalg.eigvalsh(0.5 * (x + x.transpose(0, 2, 1)))).max()) if x.size else 0.0)
+               for x in X)
+
+
+@dataclass(frozen=True)
+class PeriodicPathMoments:
+    """:func:`periodic_path_moments`' result: ``cost`` the long-run mean cost per tick by output along the
+    periodic path, ``error`` a bound on its error by output, ``contraction`` the factor ``c < 1`` the
+    second moments are proven to shrink by over ``periods`` periods (mean-square exponential stability),
+    ``X`` the moments at the start of a period, ``ticks`` per period."""
+
+    cost: dict
+    error: dict
+    contraction: float
+    periods: int
+    X: tuple
+    ticks: int
+
+
+def periodic_path_moments(dims, skeleton, coef, pi, rho_per_tick, rtol: float = 1e-8,
+                          max_ticks: int = 2_000_000) -> PeriodicPathMoments:
+    """The long-run mean cost along a *periodic* effectiveness path, with a proof of stability.
+
+    ``rho_per_tick`` is one period of the path (it repeats for ever); the other arguments are those of
+    :func:`path_moments`, ``pi`` the chain's stationary law. The second-moment map over one period, ``M``,
+    is linear and positive (it maps tuples of positive semidefinite matrices to such tuples), so for any
+    symmetric tuple ``Z``, ``-|Z| I <= Z <= |Z| I`` gives ``|M^K(Z)| <= c |Z|`` with ``c = |M^K(I)|`` (``|.|``
+    the largest spectral norm over the chain states; ``K`` the fewest periods with ``c < 1``, transients can
+    make ``M(I)`` larger than ``I``): ``c < 1`` proves mean-square exponential stability along the path (Costa, Fragoso & Marques 2005, ch. 3, for the positive-operator view; Bittanti & Colaneri,
+    *Periodic Systems*, Springer 2009, for the periodic steady state). The forced recursion then has one
+    periodic solution ``X*`` and every solution tends to it. From zero moments, blocks of ``K`` periods are
+    run (at most 64, until ``error`` is below ``rtol`` of the cost or stops falling): a block starts at ``X1``, gives the mean
+    cost over the period from ``X1`` and ends at ``X2``;
+    ``|X1 - X*| <= |X2 - X1| + c |X1 - X*|``, so ``|X1 - X*| <= |X2 - X1| / (1 - c)``, and an error ``E`` at
+    the start of a period moves the period's mean cost by at most ``|E|`` times the mean cost of the
+    noise-free recursion over one period started from ``I`` (also run): that product is ``error``. Raises
+    ``ValueError`` when no ``K`` within ``max_ticks`` gives ``c < 1`` (nothing is proven: the path may be
+    mean-square unstable).
+    """
+    path = np.asarray(rho_per_tick, float)
+    if path.ndim != 1 or path.size < 1:
+        raise ValueError("rho_per_tick: give one period of the path, one value per tick")
+    plan = _Plan(dims, skeleton)
+    stk = _stacked(plan, coef)
+    pi = np.asarray(pi, float)
+    zero = np.zeros_like(pi)
+    eye = [np.broadcast_to(np.eye(s), (plan.count[c], s, s)).copy() for c, s in enumerate(plan.sizes)]
+    X, Z = plan.zeros(), eye
+    free = {k: 0.0 for k in plan.names}
+    periods, c = 0, math.inf
+    while not c < 1.0:                                 # forced from zero, noise-free from I, until M^K(I) < I
+        for rho in path:
+            _install(plan, stk, float(rho))
+            if periods == 0:
+                for k, v in plan.costs(Z, zero).items():
+                    free[k] += v / path.size
+            X, Z = plan.apply(X, pi), plan.apply(Z)
+        periods += 1
+        c = _spectral(Z)
+        if not c < 1.0 and (periods * path.size >= max_ticks or not c < 1e12):
+            raise ValueError(f"the second-moment map over {periods} periods of the path grows I by {c:.6g} >= 1: "
+                             f"mean-square stability along this path is not proven")
+    last = math.inf
+    for _block in range(64):                           # blocks of K periods until the bound is tight
+        X1 = X
+        tot = {k: 0.0 for k in plan.names}
+        for m in range(periods):                       # the mean cost over the block's first period
+            for rho in path:
+                _install(plan, stk, float(rho))
+                if m == 0:
+                    for k, v in plan.costs(X, pi).items():
+                        tot[k] += v / path.size
+                X = plan.apply(X, pi)
+        e = _spectral([a - b for a, b in zip(X, X1)]) / (1.0 - c)
+        if all(e * free[k] <= rtol * abs(tot[k]) for k in plan.names) or e > 0.5 * last:
+            break                                      # tight enough, or at the rounding floor
+        last = e
+    return PeriodicPathMoments(cost=tot, error={k: e * free[k] for k in plan.names}, contraction=c, periods=periods,
+                               X=tuple(0.5 * (x + x.T) for x in plan.to_states(X1)), ticks=int(path.size))

@@ -15,7 +15,11 @@ random delay, with no seed and no simulation noise, at a constant effectiveness 
   :func:`netsus.control.receiver_certificate.simulate_switched` with random FIFO delays: tested);
 * :func:`held_loop_mean_squares`: a dynamic output-feedback controller behind the zero-order hold, on
   the switched model of :mod:`netsus.design.switched` (the held sample's age after the tick's
-  deliveries, ``p + m N``, picks the mode), with the road velocity white on the sub-steps.
+  deliveries, ``p + m N``, picks the mode), with the road velocity white on the sub-steps;
+* :func:`receiver_path_certificate` and :func:`held_loop_path_certificate`: along a *periodic* path
+  (the paper's ``rho(t) = 0.6 + 0.3 sin(0.2 t)`` by default) a proof of mean-square exponential
+  stability and the long-run mean squares with a proven error bound
+  (:func:`netsus.control.jump_moments.periodic_path_moments`).
 
 Results are ``{"ms": {output: mean square}, "passive_ms": ..., "ratio" (RMS over passive),
 "wk_improvement_pct", "radius"}``; ``radius`` is the second-moment spectral radius per tick (below 1:
@@ -28,10 +32,10 @@ import math
 import numpy as np
 
 from ..network.fifo_chain import fifo_chain
-from .jump_moments import JumpTransition, path_moments, quadratic_in_rho, stationary_moments
+from .jump_moments import JumpTransition, path_moments, periodic_path_moments, quadratic_in_rho, stationary_moments
 
 __all__ = ["receiver_mean_squares", "held_loop_mean_squares", "receiver_chain", "receiver_jump_system",
-           "held_loop_jump_system", "random_delay_rows"]
+           "held_loop_jump_system", "random_delay_rows", "receiver_path_certificate", "held_loop_path_certificate"]
 
 
 def _check_rho(rho) -> None:
@@ -126,6 +130,76 @@ def _as_dict(t: JumpTransition) -> dict:
     return {"A": t.A, **t.F}
 
 
+def _periodic(chain, dims, make, pm, T, fault, period) -> dict:
+    """:func:`periodic_path_moments` of a jump system along ``fault`` (a profile with ``effectiveness(t)``,
+    ``describe()``) repeated every ``period`` [s] (default ``2 pi / omega`` of a sinusoid), summarised."""
+    if period is None:
+        omega = getattr(fault, "omega", None)
+        if not omega:
+            raise ValueError(f"period: give the path's period [s] for {fault.describe()!r} (only a sinusoid has one "
+                             f"by default)")
+        period = 2.0 * math.pi / float(omega)
+    if isinstance(period, bool) or not isinstance(period, (int, float)) or not (T <= period <= 3600.0):
+        raise ValueError(f"period = {period!r} [s] must be in [{T:g}, 3600] (one controller tick to an hour)")
+    n = int(round(float(period) / T))
+    path = np.asarray(fault.effectiveness(np.arange(n) * T), float)
+    _check_rho(path)
+    skel = make(0.0)
+    coef = [quadratic_in_rho(lambda r, i=i: _as_dict(make(r)[i])) for i in range(len(skel))]
+    if not np.allclose(fifo_law := _law(chain), chain.pi, rtol=0, atol=1e-12):
+        raise ValueError(f"the chain's law is not stationary (moves by {np.abs(fifo_law - chain.pi).max():.3g})")
+    res = periodic_path_moments(dims, skel, coef, chain.pi, path)
+    out = _summary(res.cost, pm, T, None)
+    ms_err = {k: v / T for k, v in res.error.items()}
+    out.update(
+        proven=True, contraction=res.contraction, contraction_periods=res.periods, ms_error=ms_err,
+        period_s=n * T, ticks=n,
+        rho_min=float(path.min()), rho_max=float(path.max()), fault=fault.describe(),
+        ratio_upper={k: (math.sqrt((out["ms"][k] + ms_err[k]) / pm[k]) if pm.get(k, 0) > 0 else None)
+                     for k in out["ms"]},
+        claim=(f"for delays independent per packet and uniform (FIFO, every sample sent) and rho per controller "
+               f"tick of {T:g} s following {_words(fault)} repeated every {n * T:.6g} s (rho in "
+               f"[{path.min():.4g}, {path.max():.4g}]): mean-square exponentially stable (second moments shrink "
+               f"by {res.contraction:.3g} over {res.periods} period{'s' if res.periods > 1 else ''}), and the long-run mean squares are the figures given, within "
+               f"ms_error"))
+    return out
+
+
+def _words(fault) -> str:
+    d = fault.describe()
+    if d.get("kind") == "sinusoid":
+        ph = f" + {d['phase']:g}" if d["phase"] else ""
+        return f"rho(t) = {d['offset']:g} + {d['amplitude']:g} sin({d['omega']:g} t{ph})"
+    return str(d)
+
+
+def _law(chain) -> np.ndarray:
+    """The chain's law one tick after ``chain.pi``."""
+    out = np.zeros_like(np.asarray(chain.pi, float))
+    for (i, j, _k, p) in chain.transitions:
+        out[j] += p * chain.pi[i]
+    return out
+
+
+def receiver_path_certificate(ctrl, problem, fault=None, period: float | None = None,
+                              outputs=("wk", "travel", "tyre")) -> dict:
+    """Proof of mean-square stability and the exact long-run mean squares of the fixed-gain receiver
+    ``ctrl`` on ``problem`` (a :class:`netsus.bound.BoundProblem`) along a periodic effectiveness path.
+
+    ``fault``: a profile of :mod:`netsus.faults.effectiveness` (default :func:`~netsus.faults.effectiveness.paper_fault`,
+    ``0.6 + 0.3 sin(0.2 t)``), sampled at each controller tick (the tick's force and the sample taken at it
+    see that value) and repeated every ``period`` [s]. Returns :func:`receiver_mean_squares`' keys plus
+    ``proven``, ``contraction`` (over ``contraction_periods`` periods), ``ms_error`` (a proven bound on each mean square's error),
+    ``ratio_upper`` (RMS over passive with that error added) and ``claim``. Raises ``ValueError`` when the
+    stability is not proven. Delay patterns picked by an adversary are not covered (the receiver
+    certificate of :mod:`netsus.control.receiver_certificate` is, at constant rho).
+    """
+    from ..faults.effectiveness import paper_fault
+
+    chain, dims, make, pm, T = receiver_jump_system(ctrl, problem, outputs)
+    return _periodic(chain, dims, make, pm, T, paper_fault() if fault is None else fault, period)
+
+
 # --------------------------------------------------------------------------- held-sample DOFC
 def held_loop_jump_system(problem, controller, substeps: int = 4):
     """``(chain, dims, make(rho) -> transitions, passive_ms, T)`` of ``controller`` (a
@@ -182,6 +256,19 @@ def held_loop_mean_squares(problem, controller, rho=1.0, substeps: int = 4, peri
     pas = stationary_moments(pdims, pmake(1.0), pchain.pi, period=pchain.N)
     pm = {k: v / T for k, v in pas.cost.items()}
     return _evaluate(chain, dims, make, pm, T, rho, periods)
+
+
+def held_loop_path_certificate(problem, controller, fault=None, period: float | None = None,
+                               substeps: int = 4) -> dict:
+    """:func:`receiver_path_certificate` for ``controller`` (:class:`netsus.control.ControllerMatrices`)
+    behind the hold on ``problem`` (a :class:`netsus.design.Problem`), against passive on the same model."""
+    from ..faults.effectiveness import paper_fault
+
+    chain, dims, make, _none, T = held_loop_jump_system(problem, controller, substeps)
+    pchain, pdims, pmake, _n, _T = held_loop_jump_system(problem, None, substeps)
+    pas = stationary_moments(pdims, pmake(1.0), pchain.pi, period=pchain.N)
+    pm = {k: v / T for k, v in pas.cost.items()}
+    return _periodic(chain, dims, make, pm, T, paper_fault() if fault is None else fault, period)
 
 
 def random_delay_rows(problem, controller, rhos=None) -> list[dict]:
