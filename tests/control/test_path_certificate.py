@@ -99,3 +99,15 @@ def test_bad_period_and_path_are_refused():
         receiver_path_certificate(ctrl, PAPER, None, period=-1.0)
     with pytest.raises(ValueError, match="effectiveness"):
         receiver_path_certificate(ctrl, PAPER, Sinusoid(1.0, 0.9, 1.0))
+
+
+def test_analyze_cli_reports_the_path(capsys):
+    import json
+
+    from netsus.cli import main
+
+    assert main(["analyze", SOUND, "--problem", FAST, "--json", "--no-theorem1", "--path"]) == 0
+    out = json.loads(capsys.readouterr().out)["random_delay_path"]
+    assert out["proven"] and out["contraction"] < 1 and out["period_s"] == pytest.approx(2 * math.pi / 0.2, abs=0.01)
+    assert (out["rho_min"], out["rho_max"]) == pytest.approx((0.3, 0.9), abs=1e-6)
+    assert out["ratio"]["wk"] <= out["ratio_upper"]["wk"] < 1.0

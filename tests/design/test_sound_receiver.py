@@ -42,7 +42,7 @@ def _small(path=FAST, **sound):
 
 @pytest.fixture(scope="module")
 def designed():
-    return design(_small(random_delay_pieces=1))
+    return design(_small(random_delay_pieces=1, path_proof=(0.99, 0.01, 0.2)))
 
 
 def test_bound_problem_is_the_design_problem():
@@ -78,6 +78,13 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
     # every-pattern bound (it covers fewer delay sequences)
     rnd = c["random_delay_certificate"]
     assert rnd["proven"] and rd["ratio"]["wk"] <= rnd["ratio"] <= c["ratio"] + 1e-9
+    # along rho(t) = 0.99 + 0.01 sin(0.2 t): proven stable, and the exact figure lies between the stationary
+    # ones at the path's ends (rho = 1 and 0.98, solved separately)
+    pth = c["path_certificate"]
+    lo_r = res.certificate["checks"]["random_delay"]["rho_min"]["ratio"]["wk"]
+    assert pth["proven"] and pth["contraction"] < 1 and "rho(t) = 0.99 + 0.01 sin(0.2 t)" in pth["claim"]
+    assert rd["ratio"]["wk"] < pth["ratio"]["wk"] <= pth["ratio_upper"]["wk"] < lo_r
+    assert "positive second-moment map" in c["statement"]
     assert "i.i.d." in c["statement"] or "independent per packet" in c["statement"]
     # the fast receiver's exact random-delay figures of docs/bound.md section 13 (within the budgets)
     assert rd["ratio"]["travel"] <= 1.0 and rd["ratio"]["tyre"] <= 1.0
@@ -138,6 +145,10 @@ def test_receiver_route_scope_and_bad_input():
         SoundOptions(route="receiver", silence=1.5)
     with pytest.raises(ValueError, match="sound.route = 'reciever'"):
         SoundOptions(route="reciever")
+    with pytest.raises(ValueError, match=r"sound.path_proof = \[0.6, 0.3\]"):
+        SoundOptions(route="receiver", path_proof=(0.6, 0.3))
+    with pytest.raises(ValueError, match=r"path_proof: rho\(t\) spans \[0.1, 0.9\], outside"):
+        design(p.replace(sound=dc.replace(p.sound, path_proof=(0.5, 0.4, 0.2))))
 
 
 def test_unstable_receiver_is_infeasible():

@@ -6,7 +6,9 @@ Runs Theorem 1 (rebuilt, controller fixed) and the independent checks
 ``--random-delay`` adds the exact long-run Wk, RMS travel and RMS tyre load against passive for
 delays independent and uniform on the network's interval (FIFO, every sample sent) at the ends of
 the effectiveness interval (:func:`netsus.control.random_delay.random_delay_rows`; a fixed controller
-only); key ``random_delay`` of the JSON summary.
+only); key ``random_delay`` of the JSON summary. ``--path`` adds, for the same delays, the proof of
+mean-square stability and the exact long-run figures along the paper's rho(t) = 0.6 + 0.3 sin(0.2 t)
+(:func:`netsus.control.random_delay.held_loop_path_certificate`); key ``random_delay_path``.
 """
 from __future__ import annotations
 
@@ -31,17 +33,28 @@ def run(args) -> int:
     method = controller.info.get("method")
     info = {"status": "analysed", "gamma": controller.info.get("gamma")}
     cert = make_certificate(controller, problem, method=method, report=report, design_info=info)
-    rows = None
+    rows = path = None
     if args.random_delay:
         from ..control.random_delay import random_delay_rows
 
         rows = random_delay_rows(problem, controller)
+    if args.path:
+        from ..control.random_delay import held_loop_path_certificate
+
+        if len(controller.vertices) != 1:
+            raise ValueError(f"--path takes a fixed controller (one vertex); this one is scheduled on rho at "
+                             f"{controller.rho_vertices}")
+        pc = held_loop_path_certificate(problem, controller.vertices[0])
+        path = {k: pc[k] for k in ("proven", "claim", "ratio", "wk_improvement_pct", "ratio_upper", "contraction",
+                                   "contraction_periods", "period_s", "rho_min", "rho_max")}
     if args.out:
         write_certificate(args.out, cert)
     if args.json:
         out = summary(cert, args.out)
         if rows is not None:
             out["random_delay"] = rows
+        if path is not None:
+            out["random_delay_path"] = path
         print(json.dumps(out))
     else:
         print(f"controller: {controller.name} ({args.controller})")
@@ -52,6 +65,11 @@ def run(args) -> int:
         for r in rows or ():
             print(f"random delay (exact, periodic transmission), rho = {r['rho']:g}: Wk {r['wk_improvement_pct']:+.3f} % "
                   f"vs passive, RMS travel {r['travel_ratio']:.4f}, RMS tyre load {r['tyre_ratio']:.4f} x passive")
+        if path is not None:
+            r = path["ratio"]
+            print(f"random delay along rho(t) = 0.6 + 0.3 sin(0.2 t) (proven mean-square stable, exact): Wk "
+                  f"{path['wk_improvement_pct']:+.3f} % vs passive, RMS travel {r['travel']:.4f}, RMS tyre load "
+                  f"{r['tyre']:.4f} x passive")
     return 0
 
 
@@ -65,4 +83,6 @@ def register(subparsers) -> None:
     p.add_argument("--no-theorem1", action="store_true", help="skip the Theorem-1 SDP")
     p.add_argument("--random-delay", action="store_true",
                    help="exact Wk / travel / tyre load for independent uniform delays at the ends of the rho interval")
+    p.add_argument("--path", action="store_true",
+                   help="for the same delays: stability proof and exact figures along rho(t) = 0.6 + 0.3 sin(0.2 t)")
     p.set_defaults(func=run)

@@ -300,6 +300,11 @@ class SoundOptions:
     random_delay_pieces : receiver route only: also prove the mean-square bound for i.i.d. uniform delays
         on this many equal pieces of the effectiveness interval (``netsus.control.random_certificate``);
         0 (default) skips it (it costs about 4 min per piece on the paper network)
+    path_proof : receiver route only: ``[offset, amplitude, omega]`` of a sinusoidal effectiveness path
+        ``rho(t) = offset + amplitude sin(omega t)`` [-, -, rad/s] inside the effectiveness interval (the
+        paper's is ``[0.6, 0.3, 0.2]``); adds the proof of mean-square stability and the exact long-run RMS
+        along it for i.i.d. uniform delays (``netsus.control.random_delay.receiver_path_certificate``, about
+        1 min). Empty (default): skipped
     """
 
     route: str = "lqg"
@@ -325,6 +330,7 @@ class SoundOptions:
     design_travel_budget: float | None = None
     design_tyre_budget: float | None = None
     random_delay_pieces: int = 0
+    path_proof: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
@@ -377,6 +383,15 @@ class SoundOptions:
                                                            lo_open=True, hi_open=True))
         if self.start is not None and not isinstance(self.start, str):
             raise ValueError(f"sound.start = {self.start!r} must be a path to a controller JSON file")
+        try:
+            path = tuple(float(x) for x in self.path_proof)
+        except (TypeError, ValueError):
+            raise ValueError(f"sound.path_proof = {self.path_proof!r} must be [offset, amplitude, omega] "
+                             f"(numbers) or empty") from None
+        if path and (len(path) != 3 or not all(np.isfinite(path)) or path[2] <= 0 or path[1] < 0):
+            raise ValueError(f"sound.path_proof = {list(path)!r}: give [offset, amplitude >= 0, omega > 0 rad/s] "
+                             f"of rho(t) = offset + amplitude sin(omega t), or leave it empty")
+        object.__setattr__(self, "path_proof", path)
 
 
 @dataclass(frozen=True)

@@ -115,6 +115,11 @@ def _check_scope(problem: DesignProblem) -> None:
     if problem.objective != "comfort":
         raise ValueError(f"objective = {problem.objective!r}: the receiver route minimises the Wk-weighted "
                          f"acceleration; use objective = 'comfort' (--objective comfort)")
+    if problem.sound.path_proof:
+        off, amp, _w = problem.sound.path_proof
+        if off - amp < f.effectiveness_min - 1e-12 or off + amp > f.effectiveness_max + 1e-12:
+            raise ValueError(f"[sound] path_proof: rho(t) spans [{off - amp:g}, {off + amp:g}], outside the effectiveness "
+                             f"interval [{f.effectiveness_min:g}, {f.effectiveness_max:g}] the receiver is checked on")
 
 
 def _limit(bp, fifo_solution) -> tuple[float, float]:
@@ -201,6 +206,16 @@ def receiver_design(problem: DesignProblem):
 
         random_cert = certify_receiver_random_pieces(periodic, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
                                                      pieces=opts.random_delay_pieces)
+    path_cert = None
+    if opts.path_proof:
+        from ..control.random_delay import receiver_path_certificate
+        from ..faults.effectiveness import Sinusoid
+
+        pc = receiver_path_certificate(periodic, bp, Sinusoid(*opts.path_proof))
+        path_cert = {k: pc[k] for k in ("proven", "claim", "ratio", "ratio_upper", "wk_improvement_pct",
+                                        "contraction", "contraction_periods", "period_s", "rho_min", "rho_max",
+                                        "fault")}
+        path_cert["never_worse_than_passive"] = pc["ratio_upper"]["wk"] <= 1.0
     info = {
         "route": "receiver", "build_seconds": t_build, "check_seconds": t_check, "solve_seconds": cert.solve_s,
         "receiver_options": {k: getattr(opts, k) for k in ("filter_effectiveness", "force_scale", "force_noise",
@@ -223,6 +238,7 @@ def receiver_design(problem: DesignProblem):
                             "time-stamped receiver (FIFO)"},
         "receiver_certificate": cert.to_dict(),
         "random_delay_certificate": random_cert,
+        "path_certificate": path_cert,
     }
     return ctrl, info
 
@@ -242,6 +258,12 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
     if rnd is not None:
         stmt += (f" And, by the mean-square LMI of netsus.control.random_certificate ({len(rnd['pieces'])} piece(s)), "
                  f"{rnd['claim']} ({'never worse than passive' if rnd['never_worse_than_passive'] else 'ABOVE passive'}).")
+    pth = info.get("path_certificate")
+    if pth is not None:
+        stmt += (f" And, by the positive second-moment map over the path's period "
+                 f"(netsus.control.random_delay.receiver_path_certificate), {pth['claim']}: Wk RMS "
+                 f"{pth['ratio']['wk']:.4f} x passive ({pth['wk_improvement_pct']:+.3f} %; "
+                 f"{'never worse than passive' if pth['never_worse_than_passive'] else 'ABOVE passive'}).")
     validated = (f"Exact, not part of the proof: {info['constant_delay']['loops']} constant-delay loops stable, worst Wk "
                  f"{info['constant_delay']['worst_wk_improvement_pct']:+.3f} %; i.i.d. uniform delays at rho = "
                  f"{rd['rho_max']['rho']:g}: Wk {rd['rho_max']['wk_improvement_pct']:+.3f} % "
@@ -256,7 +278,8 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
            f"uses an unsent sample as y_ref +- {sil:g} |y_ref| (the silence rule, which never fires with every "
            f"sample sent on the FIFO channel, so the proof is of this receiver)")
         + " and is validated for them by simulation only.",
-        "A rho that moves between pieces is not covered (rho_pieces > 1); no rate of change is certified.",
+        "A rho that moves between pieces is not covered (rho_pieces > 1); no rate of change is certified"
+        + (" (only the one periodic path above, for i.i.d. delays)." if pth is not None else "."),
         "Packet loss, reordering beyond FIFO, actuator saturation and the non-linear full vehicle are outside the "
         "model; the peak (energy-to-peak) limits of [objective] are not part of this route's proof.",
         validated,
@@ -275,7 +298,8 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
         "sizes": {"modes": rc["modes"], "transitions": rc["transitions"], "lmis": rc["lmis"]},
         # what "checks" and "certificate" carry is not repeated here
         "design": {k: v for k, v in info.items() if k not in ("receiver_certificate", "random_delay_certificate",
-                                                               "constant_delay", "random_delay", "limit")},
+                                                               "path_certificate", "constant_delay", "random_delay",
+                                                               "limit")},
         "checks": {"verdicts": {"constant-delay loops": "all stable, none worse than passive",
                                 "random-delay budgets": "met at rho_max"},
                    "constant_delay": info["constant_delay"], "random_delay": rd, "limit": lim},
@@ -297,6 +321,7 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                                      "integral": "NOT certified: the paper's windowed integral trigger is validated by "
                                                  "simulation only"},
                         "random_delay_certificate": rnd,
+                        "path_certificate": pth,
                         "validated": validated, "not_proven": not_proven},
     }
     return _clean(cert)
