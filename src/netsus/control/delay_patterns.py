@@ -1,0 +1,156 @@
+"""Exact cost of the time-stamped receiver under a *periodic* FIFO delay pattern, and a search for the worst.
+
+The receiver certificate of :mod:`netsus.control.receiver_certificate` bounds the cost over every FIFO
+delay pattern, including patterns chosen from the vehicle's state. On the paper network that bound is
+above passive (1.036 x at rho in [0.9, 1]) while every constant delay is below. This module asks where the
+truth lies for patterns that do not look at the state: sample ``l`` (taken at tick ``l N``) gets the delay
+``d[l mod k]`` ticks, FIFO makes its arrival ``a_l = max(l N + d_l, a_(l-1))``, and the receiver processes
+at each tick the samples that have arrived (:class:`~netsus.control.receiver_certificate.Transition` with
+that count; every such schedule is a path of the receiver's automaton). The loop is then periodic with
+period ``k N`` ticks once the schedule repeats, and its mean square is exact: the periodic Lyapunov
+equation ``X = Phi X Phi' + W`` of the monodromy (``scipy.linalg.solve_discrete_lyapunov``), then the
+cost over one period (Bittanti & Colaneri, *Periodic Systems*, Springer 2009, ch. 4).
+
+:func:`pattern_ratio` gives the Wk RMS over passive for one pattern; :func:`worst_periodic_pattern`
+searches the constant delays, every pattern of period 2, random patterns of periods 3 to 8 and a local
+search from the worst. A search finds lower bounds on the worst case, not the worst case.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import scipy.linalg as sla
+
+__all__ = ["pattern_schedule", "pattern_ratio", "worst_periodic_pattern"]
+
+
+@dataclasses.dataclass
+class _Context:
+    lp: object
+    d_min: int
+    d_max: int
+    passive_ms: float
+    cache: dict = dataclasses.field(default_factory=dict)       # transition -> (A, F) at rho
+
+
+def _setup(ctrl, problem, output) -> _Context:
+    from .receiver_certificate import _cost_unit, closed_loop
+
+    ctrl = dataclasses.replace(ctrl, silence=None, K_silence=None)      # every sample sent: the rule never fires
+    lp = closed_loop(ctrl, problem, output)
+    return _Context(lp, problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max),
+                    _cost_unit(lp, problem, output)[0])
+
+
+def pattern_schedule(delays, N: int, d_min: int, d_max: int, repeats: int = 40) -> list:
+    """The receiver's transitions, tick by tick, for ``repeats`` periods of the delay pattern ``delays``
+    (ticks per sample, each in ``[d_min, d_max]``; ``N`` ticks per sample) on the FIFO channel."""
+    from .receiver_certificate import Mode, Transition, automaton
+
+    d = [int(x) for x in delays]
+    if not d or any(not (d_min <= x <= d_max) for x in d):
+        raise ValueError(f"delays = {list(delays)!r} [ticks]: give one or more delays in [{d_min}, {d_max}]")
+    k, M = len(d), len(d) * int(repeats)
+    arrival, last = np.empty(M, int), -1
+    for l in range(M):
+        arrival[l] = last = max(l * N + d[l % k], last)
+    count = np.bincount(arrival, minlength=M * N + 1)
+    valid = set(automaton(N, d_min, d_max, silence=False)[1])
+    mode, seq = Mode(0, ()), []
+    for t in range(M * N):
+        tr = Transition.step(mode, False if t % N == 0 else None, int(count[t]), N)
+        if tr not in valid:                                    # cannot happen for delays in range
+            raise AssertionError(f"tick {t}: {tr} is not a transition of the automaton")
+        seq.append(tr)
+        mode = tr.dst
+    return seq
+
+
+def _periodic_ms(lp, cycle, rho, cache) -> tuple[float, float]:
+    """Mean square of the loop's output along the repeating ``cycle`` and the monodromy's spectral radius."""
+    from .receiver_certificate import tick_map
+
+    n = lp.n
+    mats = []
+    for tr in cycle:
+        if tr not in cache:
+            A, F, _y, extra, _u = tick_map(lp, tr, rho, rho)
+            if extra:
+                raise ValueError("the pattern search needs the noise-free accelerometer of the bound's model")
+            cache[tr] = (A, F)
+        mats.append(cache[tr])
+    dim = lp.dim(cycle[0].src)
+    Phi, W = np.eye(dim), np.zeros((dim, dim))
+    for A, _F in mats:
+        Q = np.zeros((A.shape[0], A.shape[0]))
+        Q[:n, :n] = lp.Qd
+        Phi, W = A @ Phi, A @ W @ A.T + Q
+    radius = float(np.abs(np.linalg.eigvals(Phi)).max())
+    if not radius < 1.0:
+        return math.inf, radius
+    X = sla.solve_discrete_lyapunov(Phi, W)
+    cost = 0.0
+    for A, F in mats:
+        cost += float(np.trace(F @ X @ F.T))
+        Q = np.zeros((A.shape[0], A.shape[0]))
+        Q[:n, :n] = lp.Qd
+        X = A @ X @ A.T + Q
+    return cost / (len(cycle) * lp.T) + lp.noise_int / lp.T, radius
+
+
+def pattern_ratio(ctrl, problem, delays, rho: float = 1.0, output: str = "wk", _ctx=None) -> dict:
+    """Exact RMS of ``output`` over passive for the fixed-gain receiver ``ctrl`` on ``problem`` (a
+    :class:`netsus.bound.BoundProblem`) when the delays repeat ``delays`` [ticks of the controller period]
+    at a constant ``rho``: ``{"delays", "ratio", "ms", "radius"}`` (``ratio`` inf when the loop is unstable)."""
+    ctx = _ctx or _setup(ctrl, problem, output)
+    lp = ctx.lp
+    seq = pattern_schedule(delays, lp.N, ctx.d_min, ctx.d_max)
+    P = len(delays) * lp.N
+    cycle = seq[len(seq) - P:]
+    if cycle[0].src != seq[len(seq) - 2 * P].src:
+        raise AssertionError("the schedule did not become periodic")
+    ms, radius = _periodic_ms(lp, cycle, float(rho), ctx.cache)
+    return {"delays": [int(x) for x in delays], "ratio": math.sqrt(ms / ctx.passive_ms), "ms": ms, "radius": radius}
+
+
+def worst_periodic_pattern(ctrl, problem, rho: float = 1.0, output: str = "wk", random_per_period: int = 200,
+                           periods=(3, 4, 5, 6, 8), seed: int = 0) -> dict:
+    """Search periodic FIFO delay patterns for the largest RMS of ``output`` (module docstring).
+
+    Returns ``{"worst": pattern_ratio of the worst found, "constant": [ratio per constant delay], "searched":
+    number of patterns, "d_min", "d_max" [ticks]}``. Randomness only through ``seed``.
+    """
+    ctx = _setup(ctrl, problem, output)
+    d_min, d_max = ctx.d_min, ctx.d_max
+    span = range(d_min, d_max + 1)
+    rng = np.random.default_rng(seed)
+    seen: dict = {}
+
+    def ev(ds):
+        key = tuple(int(x) for x in ds)
+        if key not in seen:
+            seen[key] = pattern_ratio(ctrl, problem, key, rho, output, _ctx=ctx)
+        return seen[key]
+
+    const = [ev((d,)) for d in span]
+    for d1 in span:
+        for d2 in span:
+            ev((d1, d2))
+    for k in periods:
+        for _ in range(int(random_per_period)):
+            ev(tuple(rng.integers(d_min, d_max + 1, int(k))))
+    cur = max(seen.values(), key=lambda r: r["ratio"])
+    improved = True
+    while improved:                                     # coordinate ascent from the worst
+        improved = False
+        for i in range(len(cur["delays"])):
+            for d in span:
+                trial = list(cur["delays"])
+                trial[i] = d
+                r = ev(tuple(trial))
+                if r["ratio"] > cur["ratio"] + 1e-12:
+                    cur, improved = r, True
+    return {"worst": cur, "constant": [{"delay_ticks": d, "ratio": r["ratio"]} for d, r in zip(span, const)],
+            "searched": len(seen), "d_min": d_min, "d_max": d_max, "rho": float(rho), "output": output}
