@@ -7,7 +7,7 @@ import pytest
 
 from netsus.bound import BoundProblem
 from netsus.control import receiver_certificate as rc
-from netsus.control.delay_patterns import pattern_ratio, pattern_schedule, worst_periodic_pattern
+from netsus.control.delay_patterns import adversary_ratio, pattern_ratio, pattern_schedule, worst_periodic_pattern
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check
 
 FAST = BoundProblem(sample_period=0.005, delay_min=0.002, delay_max=0.01, controller_rate=400.0)
@@ -45,3 +45,13 @@ def test_the_search_reports_the_worst_it_found_and_bad_delays_are_refused(receiv
     assert out["worst"]["ratio"] >= max(c["ratio"] for c in out["constant"])
     with pytest.raises(ValueError, match=r"delays = \[9\]"):
         pattern_ratio(receiver, FAST, [9])
+
+
+def test_the_latest_delivery_adversary_is_the_longest_constant_delay(receiver):
+    """Always delivering as late as FIFO allows is the constant maximum delay: the Monte Carlo of the
+    adversary loop against the exact periodic figure."""
+    out = adversary_ratio(receiver, FAST, None, 1.0, policy="latest", ticks=200_000, seed=3)
+    exact = pattern_ratio(receiver, FAST, [FAST.delay_ticks(FAST.delay_max)], 1.0)
+    assert out["ms"] == pytest.approx(exact["ms"], rel=0.05)               # seeds 1-4: -3.3 % to +0.5 %
+    with pytest.raises(ValueError, match="needs the Lyapunov matrices"):
+        adversary_ratio(receiver, FAST, None, policy="greedy")

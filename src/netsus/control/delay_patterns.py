@@ -13,7 +13,8 @@ cost over one period (Bittanti & Colaneri, *Periodic Systems*, Springer 2009, ch
 
 :func:`pattern_ratio` gives the Wk RMS over passive for one pattern; :func:`worst_periodic_pattern`
 searches the constant delays, every pattern of period 2, random patterns of periods 3 to 8 and a local
-search from the worst. A search finds lower bounds on the worst case, not the worst case.
+search from the worst; :func:`adversary_ratio` simulates an adversary that picks the deliveries from the
+loop's state. A search finds lower bounds on the worst case, not the worst case.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ import math
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["pattern_schedule", "pattern_ratio", "worst_periodic_pattern"]
+__all__ = ["pattern_schedule", "pattern_ratio", "worst_periodic_pattern", "adversary_ratio"]
 
 
 @dataclasses.dataclass
@@ -154,3 +155,55 @@ def worst_periodic_pattern(ctrl, problem, rho: float = 1.0, output: str = "wk", 
                     cur, improved = r, True
     return {"worst": cur, "constant": [{"delay_ticks": d, "ratio": r["ratio"]} for d, r in zip(span, const)],
             "searched": len(seen), "d_min": d_min, "d_max": d_max, "rho": float(rho), "output": output}
+
+
+def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, policy: str = "greedy",
+                    ticks: int = 200_000, seed: int = 0, output: str = "wk") -> dict:
+    """Monte Carlo of the receiver against a delay adversary that sees the loop's state (plant noise on).
+
+    At each tick the adversary picks one of the FIFO-admissible deliveries of the receiver's automaton:
+    ``"greedy"`` the one maximising ``|F z|^2 + xi' P_dst xi`` (one-step lookahead with the quadratic value
+    ``lyapunov[mode] = P``, e.g. :attr:`ReceiverCertificate.lyapunov_matrices` of the certificate it tests),
+    ``"latest"`` as few samples as possible (the longest delays), ``"random"`` uniformly. Returns
+    ``{"policy", "ratio" (RMS of output over passive), "ms", "ticks"}``, a lower-bound *estimate* of the worst
+    case over state-dependent patterns (sampling error about 1 % at 200,000 ticks). Randomness through ``seed``.
+    """
+    from .receiver_certificate import Mode, automaton, by_source, noise_factor, tick_map
+
+    if policy not in ("greedy", "latest", "random"):
+        raise ValueError(f"policy = {policy!r}: use 'greedy', 'latest' or 'random'")
+    if policy == "greedy" and not lyapunov:
+        raise ValueError("policy 'greedy' needs the Lyapunov matrices per mode (lyapunov)")
+    if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 10_000:
+        raise ValueError(f"ticks = {ticks!r} must be an integer >= 10000")
+    ctx = _setup(ctrl, problem, output)
+    lp = ctx.lp
+    options = by_source(automaton(lp.N, ctx.d_min, ctx.d_max, silence=False)[1])
+    rng = np.random.default_rng(seed)
+    Gv = noise_factor(lp.Qd)
+    maps: dict = {}
+
+    def m(tr):
+        if tr not in maps:
+            A, F, _y, _extra, _u = tick_map(lp, tr, float(rho), float(rho))
+            maps[tr] = (A, F, A.T @ lyapunov[tr.dst] @ A + F.T @ F if policy == "greedy" else None)
+        return maps[tr]
+
+    mode, warm, cost = Mode(0, ()), 4000, 0.0
+    xi = np.zeros(lp.dim(mode))
+    for k in range(ticks):
+        opts = options[mode]
+        if policy == "greedy":
+            tr = max(opts, key=lambda t: float(xi @ m(t)[2] @ xi))
+        elif policy == "latest":
+            tr = min(opts, key=lambda t: t.k)
+        else:
+            tr = opts[int(rng.integers(len(opts)))]
+        A, F, _ = m(tr)
+        if k >= warm:
+            cost += float(np.sum((F @ xi) ** 2))
+        xi = A @ xi
+        xi[:lp.n] += Gv @ rng.standard_normal(lp.n)
+        mode = tr.dst
+    ms = cost / ((ticks - warm) * lp.T) + lp.noise_int / lp.T
+    return {"policy": policy, "ratio": math.sqrt(ms / ctx.passive_ms), "ms": ms, "ticks": ticks, "rho": float(rho)}
