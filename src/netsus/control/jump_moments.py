@@ -293,11 +293,12 @@ def periodic_path_moments(dims, skeleton, coef, pi, rho_per_tick, rtol: float = 
     is linear and positive (it maps tuples of positive semidefinite matrices to such tuples), so for any
     symmetric tuple ``Z``, ``-|Z| I <= Z <= |Z| I`` gives ``|M^K(Z)| <= c |Z|`` with ``c = |M^K(I)|`` (``|.|``
     the largest spectral norm over the chain states; ``K`` the fewest periods with ``c < 1``, transients can
-    make ``M(I)`` larger than ``I``): ``c < 1`` proves mean-square exponential stability along the path (Costa, Fragoso & Marques 2005, ch. 3, for the positive-operator view; Bittanti & Colaneri,
-    *Periodic Systems*, Springer 2009, for the periodic steady state). The forced recursion then has one
-    periodic solution ``X*`` and every solution tends to it. From zero moments, blocks of ``K`` periods are
-    run (at most 64, until ``error`` is below ``rtol`` of the cost or stops falling): a block starts at ``X1``, gives the mean
-    cost over the period from ``X1`` and ends at ``X2``;
+    make ``M(I)`` larger than ``I``): ``c < 1`` proves mean-square exponential stability along the path
+    (Costa, Fragoso & Marques 2005, ch. 3, for the positive-operator view; Bittanti & Colaneri, *Periodic
+    Systems*, Springer 2009, for the periodic steady state). The forced recursion then has one periodic
+    solution ``X*`` and every solution tends to it. From zero moments, blocks of ``K`` periods are run (at
+    most 64, until ``error`` is below ``rtol`` of the cost or stops falling): a block starts at ``X1``, gives
+    the mean cost over the period from ``X1`` and ends at ``X2``;
     ``|X1 - X*| <= |X2 - X1| + c |X1 - X*|``, so ``|X1 - X*| <= |X2 - X1| / (1 - c)``, and an error ``E`` at
     the start of a period moves the period's mean cost by at most ``|E|`` times the mean cost of the
     noise-free recursion over one period started from ``I`` (also run): that product is ``error``. Raises

@@ -160,7 +160,8 @@ def _periodic(chain, dims, make, pm, T, fault, period) -> dict:
         claim=(f"for delays independent per packet and uniform (FIFO, every sample sent) and rho per controller "
                f"tick of {T:g} s following {_words(fault)} repeated every {n * T:.6g} s (rho in "
                f"[{path.min():.4g}, {path.max():.4g}]): mean-square exponentially stable (second moments shrink "
-               f"by {res.contraction:.3g} over {res.periods} period{'s' if res.periods > 1 else ''}), and the long-run mean squares are the figures given, within "
+               f"by {res.contraction:.3g} over {res.periods} period{'s' if res.periods > 1 else ''}), and the "
+               f"long-run mean squares are the figures given, within "
                f"ms_error"))
     return out
 
@@ -186,10 +187,11 @@ def receiver_path_certificate(ctrl, problem, fault=None, period: float | None = 
     """Proof of mean-square stability and the exact long-run mean squares of the fixed-gain receiver
     ``ctrl`` on ``problem`` (a :class:`netsus.bound.BoundProblem`) along a periodic effectiveness path.
 
-    ``fault``: a profile of :mod:`netsus.faults.effectiveness` (default :func:`~netsus.faults.effectiveness.paper_fault`,
-    ``0.6 + 0.3 sin(0.2 t)``), sampled at each controller tick (the tick's force and the sample taken at it
-    see that value) and repeated every ``period`` [s]. Returns :func:`receiver_mean_squares`' keys plus
-    ``proven``, ``contraction`` (over ``contraction_periods`` periods), ``ms_error`` (a proven bound on each mean square's error),
+    ``fault``: a profile of :mod:`netsus.faults.effectiveness` (default
+    :func:`~netsus.faults.effectiveness.paper_fault`, ``0.6 + 0.3 sin(0.2 t)``), sampled at each controller
+    tick (the tick's force and the sample taken at it see that value) and repeated every ``period`` [s].
+    Returns :func:`receiver_mean_squares`' keys plus ``proven``, ``contraction`` (over
+    ``contraction_periods`` periods), ``ms_error`` (a proven bound on each mean square's error),
     ``ratio_upper`` (RMS over passive with that error added) and ``claim``. Raises ``ValueError`` when the
     stability is not proven. Delay patterns picked by an adversary are not covered (the receiver
     certificate of :mod:`netsus.control.receiver_certificate` is, at constant rho).

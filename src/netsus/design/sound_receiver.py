@@ -118,8 +118,9 @@ def _check_scope(problem: DesignProblem) -> None:
     if problem.sound.path_proof:
         off, amp, _w = problem.sound.path_proof
         if off - amp < f.effectiveness_min - 1e-12 or off + amp > f.effectiveness_max + 1e-12:
-            raise ValueError(f"[sound] path_proof: rho(t) spans [{off - amp:g}, {off + amp:g}], outside the effectiveness "
-                             f"interval [{f.effectiveness_min:g}, {f.effectiveness_max:g}] the receiver is checked on")
+            raise ValueError(f"[sound] path_proof: rho(t) spans [{off - amp:g}, {off + amp:g}], outside the "
+                             f"effectiveness interval [{f.effectiveness_min:g}, {f.effectiveness_max:g}] the receiver "
+                             f"is checked on")
 
 
 def _limit(bp, fifo_solution) -> tuple[float, float]:
