@@ -45,6 +45,12 @@ def test_the_search_reports_the_worst_it_found_and_bad_delays_are_refused(receiv
     assert out["worst"]["ratio"] >= max(c["ratio"] for c in out["constant"])
     with pytest.raises(ValueError, match=r"delays = \[9\]"):
         pattern_ratio(receiver, FAST, [9])
+    with pytest.raises(ValueError, match="effectiveness"):
+        pattern_ratio(receiver, FAST, [2], rho=-0.5)
+    with pytest.raises(ValueError, match="output"):
+        pattern_ratio(receiver, FAST, [2], output="comfort")
+    with pytest.raises(ValueError, match="ticks"):
+        adversary_ratio(receiver, FAST, None, policy="latest", ticks=100)
 
 
 def test_the_latest_delivery_adversary_is_the_longest_constant_delay(receiver):

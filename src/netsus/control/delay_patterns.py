@@ -36,8 +36,11 @@ class _Context:
     cache: dict = dataclasses.field(default_factory=dict)       # transition -> (A, F) at rho
 
 
-def _setup(ctrl, problem, output) -> _Context:
+def _setup(ctrl, problem, output, rho) -> _Context:
+    from .random_delay import _check_rho
     from .receiver_certificate import _cost_unit, closed_loop
+
+    _check_rho(rho)
 
     ctrl = dataclasses.replace(ctrl, silence=None, K_silence=None)      # every sample sent: the rule never fires
     lp = closed_loop(ctrl, problem, output)
@@ -105,7 +108,7 @@ def pattern_ratio(ctrl, problem, delays, rho: float = 1.0, output: str = "wk", _
     """Exact RMS of ``output`` over passive for the fixed-gain receiver ``ctrl`` on ``problem`` (a
     :class:`netsus.bound.BoundProblem`) when the delays repeat ``delays`` [ticks of the controller period]
     at a constant ``rho``: ``{"delays", "ratio", "ms", "radius"}`` (``ratio`` inf when the loop is unstable)."""
-    ctx = _ctx or _setup(ctrl, problem, output)
+    ctx = _ctx or _setup(ctrl, problem, output, rho)
     lp = ctx.lp
     seq = pattern_schedule(delays, lp.N, ctx.d_min, ctx.d_max)
     P = len(delays) * lp.N
@@ -123,7 +126,7 @@ def worst_periodic_pattern(ctrl, problem, rho: float = 1.0, output: str = "wk", 
     Returns ``{"worst": pattern_ratio of the worst found, "constant": [ratio per constant delay], "searched":
     number of patterns, "d_min", "d_max" [ticks]}``. Randomness only through ``seed``.
     """
-    ctx = _setup(ctrl, problem, output)
+    ctx = _setup(ctrl, problem, output, rho)
     d_min, d_max = ctx.d_min, ctx.d_max
     span = range(d_min, d_max + 1)
     rng = np.random.default_rng(seed)
@@ -176,9 +179,15 @@ def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, poli
         raise ValueError("policy 'greedy' needs the Lyapunov matrices per mode (lyapunov)")
     if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 10_000:
         raise ValueError(f"ticks = {ticks!r} must be an integer >= 10000")
-    ctx = _setup(ctrl, problem, output)
+    ctx = _setup(ctrl, problem, output, rho)
     lp = ctx.lp
-    options = by_source(automaton(lp.N, ctx.d_min, ctx.d_max, silence=False)[1])
+    modes, trans = automaton(lp.N, ctx.d_min, ctx.d_max, silence=False)
+    options = by_source(trans)
+    if policy == "greedy":
+        missing = [md for md in modes if md not in lyapunov or lyapunov[md].shape != (lp.dim(md),) * 2]
+        if missing:
+            raise ValueError(f"lyapunov: no matrix of the right size for {len(missing)} of the {len(modes)} modes "
+                             f"(e.g. {missing[0]}); give the lyapunov_matrices of a certificate of this receiver")
     rng = np.random.default_rng(seed)
     Gv = noise_factor(lp.Qd)
     maps: dict = {}
