@@ -127,6 +127,15 @@ def test_receiver_cli_summary_and_analyze_refusal(designed, tmp_path, capsys):
     path = write_certificate(tmp_path / "rx.json", designed.certificate)
     assert main(["analyze", str(path), "--problem", FAST]) == 2
     assert "time-stamped receiver" in capsys.readouterr().err
+    # --path is the analysis that applies to a receiver: the proof along the paper's rho(t), whose figure lies
+    # between the stationary ones at the path's extremes (solved separately)
+    from netsus.control.random_delay import receiver_mean_squares
+
+    assert main(["analyze", str(path), "--problem", FAST, "--json", "--path"]) == 0
+    out = json.loads(capsys.readouterr().out)["random_delay_path"]
+    bp = bound_problem(load_problem(FAST))
+    ends = [receiver_mean_squares(designed.controller, bp, r)["ratio"]["wk"] for r in (0.9, 0.3)]
+    assert out["proven"] and ends[0] < out["ratio"]["wk"] < ends[1]
 
 
 def test_receiver_route_scope_and_bad_input():

@@ -8,7 +8,9 @@ delays independent and uniform on the network's interval (FIFO, every sample sen
 the effectiveness interval (:func:`netsus.control.random_delay.random_delay_rows`; a fixed controller
 only); key ``random_delay`` of the JSON summary. ``--path`` adds, for the same delays, the proof of
 mean-square stability and the exact long-run figures along the paper's rho(t) = 0.6 + 0.3 sin(0.2 t)
-(:func:`netsus.control.random_delay.held_loop_path_certificate`); key ``random_delay_path``.
+(:func:`netsus.control.random_delay.held_loop_path_certificate`); key ``random_delay_path``. For a
+time-stamped receiver (``[sound] route = "receiver"``) ``--path`` is the only analysis
+(:func:`netsus.control.random_delay.receiver_path_certificate`).
 """
 from __future__ import annotations
 
@@ -26,9 +28,12 @@ def run(args) -> int:
     problem = load_problem(args.problem)
     controller = load_controller(args.controller)
     if is_receiver(controller):
-        raise ValueError(f"{args.controller}: a time-stamped receiver ([sound] route = \"receiver\"); netsus analyze "
-                         f"checks DOFCs (eq. 8). The receiver's exact checks and proof are in the certificate "
-                         f"netsus design wrote (keys 'checks' and 'certificate')")
+        if not args.path:
+            raise ValueError(f"{args.controller}: a time-stamped receiver ([sound] route = \"receiver\"); netsus "
+                             f"analyze checks DOFCs (eq. 8). The receiver's exact checks and proof are in the "
+                             f"certificate netsus design wrote (keys 'checks' and 'certificate'); --path alone works "
+                             f"for it")
+        return _receiver_path(args, controller, problem)
     report = analyze(controller, problem, theorem1=False if args.no_theorem1 else None)
     method = controller.info.get("method")
     info = {"status": "analysed", "gamma": controller.info.get("gamma")}
@@ -44,9 +49,7 @@ def run(args) -> int:
         if len(controller.vertices) != 1:
             raise ValueError(f"--path takes a fixed controller (one vertex); this one is scheduled on rho at "
                              f"{controller.rho_vertices}")
-        pc = held_loop_path_certificate(problem, controller.vertices[0])
-        path = {k: pc[k] for k in ("proven", "claim", "ratio", "wk_improvement_pct", "ratio_upper", "contraction",
-                                   "contraction_periods", "period_s", "rho_min", "rho_max")}
+        path = _path_summary(held_loop_path_certificate(problem, controller.vertices[0]))
     if args.out:
         write_certificate(args.out, cert)
     if args.json:
@@ -66,10 +69,33 @@ def run(args) -> int:
             print(f"random delay (exact, periodic transmission), rho = {r['rho']:g}: Wk {r['wk_improvement_pct']:+.3f} % "
                   f"vs passive, RMS travel {r['travel_ratio']:.4f}, RMS tyre load {r['tyre_ratio']:.4f} x passive")
         if path is not None:
-            r = path["ratio"]
-            print(f"random delay along rho(t) = 0.6 + 0.3 sin(0.2 t) (proven mean-square stable, exact): Wk "
-                  f"{path['wk_improvement_pct']:+.3f} % vs passive, RMS travel {r['travel']:.4f}, RMS tyre load "
-                  f"{r['tyre']:.4f} x passive")
+            _print_path(path)
+    return 0
+
+
+def _path_summary(pc: dict) -> dict:
+    return {k: pc[k] for k in ("proven", "claim", "ratio", "wk_improvement_pct", "ratio_upper", "contraction",
+                               "contraction_periods", "period_s", "rho_min", "rho_max")}
+
+
+def _print_path(path: dict) -> None:
+    r = path["ratio"]
+    print(f"random delay along rho(t) = 0.6 + 0.3 sin(0.2 t) (proven mean-square stable, exact): Wk "
+          f"{path['wk_improvement_pct']:+.3f} % vs passive, RMS travel {r['travel']:.4f}, RMS tyre load "
+          f"{r['tyre']:.4f} x passive")
+
+
+def _receiver_path(args, controller, problem) -> int:
+    """``--path`` for a time-stamped receiver: only the path proof (the DOFC checks do not apply)."""
+    from ..control.random_delay import receiver_path_certificate
+    from ..design.sound_receiver import bound_problem
+
+    path = _path_summary(receiver_path_certificate(controller, bound_problem(problem)))
+    if args.json:
+        print(json.dumps({"controller": args.controller, "kind": "time-stamped receiver", "random_delay_path": path}))
+    else:
+        print(f"controller: {controller.name} ({args.controller}), a time-stamped receiver")
+        _print_path(path)
     return 0
 
 
