@@ -34,6 +34,9 @@ def run(args) -> int:
                              f"certificate netsus design wrote (keys 'checks' and 'certificate'); --path alone works "
                              f"for it")
         return _receiver_path(args, controller, problem)
+    if args.path and len(controller.vertices) != 1:                  # before the analysis, which takes a while
+        raise ValueError(f"--path takes a fixed controller (one vertex); this one is scheduled on rho at "
+                         f"{controller.rho_vertices}")
     report = analyze(controller, problem, theorem1=False if args.no_theorem1 else None)
     method = controller.info.get("method")
     info = {"status": "analysed", "gamma": controller.info.get("gamma")}
@@ -44,12 +47,9 @@ def run(args) -> int:
 
         rows = random_delay_rows(problem, controller)
     if args.path:
-        from ..control.random_delay import held_loop_path_certificate
+        from ..control.random_delay import held_loop_path_certificate, path_summary
 
-        if len(controller.vertices) != 1:
-            raise ValueError(f"--path takes a fixed controller (one vertex); this one is scheduled on rho at "
-                             f"{controller.rho_vertices}")
-        path = _path_summary(held_loop_path_certificate(problem, controller.vertices[0]))
+        path = path_summary(held_loop_path_certificate(problem, controller.vertices[0]))
     if args.out:
         write_certificate(args.out, cert)
     if args.json:
@@ -73,11 +73,6 @@ def run(args) -> int:
     return 0
 
 
-def _path_summary(pc: dict) -> dict:
-    return {k: pc[k] for k in ("proven", "claim", "ratio", "wk_improvement_pct", "ratio_upper", "contraction",
-                               "contraction_periods", "period_s", "rho_min", "rho_max")}
-
-
 def _print_path(path: dict) -> None:
     r = path["ratio"]
     print(f"random delay along rho(t) = 0.6 + 0.3 sin(0.2 t) (proven mean-square stable, exact): Wk "
@@ -87,10 +82,10 @@ def _print_path(path: dict) -> None:
 
 def _receiver_path(args, controller, problem) -> int:
     """``--path`` for a time-stamped receiver: only the path proof (the DOFC checks do not apply)."""
-    from ..control.random_delay import receiver_path_certificate
+    from ..control.random_delay import path_summary, receiver_path_certificate
     from ..design.sound_receiver import bound_problem
 
-    path = _path_summary(receiver_path_certificate(controller, bound_problem(problem)))
+    path = path_summary(receiver_path_certificate(controller, bound_problem(problem)))
     if args.json:
         print(json.dumps({"controller": args.controller, "kind": "time-stamped receiver", "random_delay_path": path}))
     else:

@@ -19,6 +19,7 @@ loop's state. A search finds lower bounds on the worst case, not the worst case.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -33,7 +34,7 @@ class _Context:
     d_min: int
     d_max: int
     passive_ms: float
-    cache: dict = dataclasses.field(default_factory=dict)       # transition -> (A, F) at rho
+    cache: dict = dataclasses.field(default_factory=dict)       # transition -> (A, F, plant noise Q) at rho
 
 
 def _setup(ctrl, problem, output, rho) -> _Context:
@@ -48,10 +49,18 @@ def _setup(ctrl, problem, output, rho) -> _Context:
                     _cost_unit(lp, problem, output)[0])
 
 
+@functools.lru_cache(maxsize=8)
+def _transitions(N: int, d_min: int, d_max: int) -> frozenset:
+    """The receiver automaton's transitions (built once per channel, not once per pattern)."""
+    from .receiver_certificate import automaton
+
+    return frozenset(automaton(N, d_min, d_max, silence=False)[1])
+
+
 def pattern_schedule(delays, N: int, d_min: int, d_max: int, repeats: int = 40) -> list:
     """The receiver's transitions, tick by tick, for ``repeats`` periods of the delay pattern ``delays``
     (ticks per sample, each in ``[d_min, d_max]``; ``N`` ticks per sample) on the FIFO channel."""
-    from .receiver_certificate import Mode, Transition, automaton
+    from .receiver_certificate import Mode, Transition
 
     d = [int(x) for x in delays]
     if not d or any(not (d_min <= x <= d_max) for x in d):
@@ -61,7 +70,7 @@ def pattern_schedule(delays, N: int, d_min: int, d_max: int, repeats: int = 40) 
     for l in range(M):
         arrival[l] = last = max(l * N + d[l % k], last)
     count = np.bincount(arrival, minlength=M * N + 1)
-    valid = set(automaton(N, d_min, d_max, silence=False)[1])
+    valid = _transitions(N, d_min, d_max)
     mode, seq = Mode(0, ()), []
     for t in range(M * N):
         tr = Transition.step(mode, False if t % N == 0 else None, int(count[t]), N)
@@ -83,23 +92,21 @@ def _periodic_ms(lp, cycle, rho, cache) -> tuple[float, float]:
             A, F, _y, extra, _u = tick_map(lp, tr, rho, rho)
             if extra:
                 raise ValueError("the pattern search needs the noise-free accelerometer of the bound's model")
-            cache[tr] = (A, F)
+            Q = np.zeros((A.shape[0], A.shape[0]))
+            Q[:n, :n] = lp.Qd
+            cache[tr] = (A, F, Q)
         mats.append(cache[tr])
     dim = lp.dim(cycle[0].src)
     Phi, W = np.eye(dim), np.zeros((dim, dim))
-    for A, _F in mats:
-        Q = np.zeros((A.shape[0], A.shape[0]))
-        Q[:n, :n] = lp.Qd
+    for A, _F, Q in mats:
         Phi, W = A @ Phi, A @ W @ A.T + Q
     radius = float(np.abs(np.linalg.eigvals(Phi)).max())
     if not radius < 1.0:
         return math.inf, radius
     X = sla.solve_discrete_lyapunov(Phi, W)
     cost = 0.0
-    for A, F in mats:
+    for A, F, Q in mats:
         cost += float(np.trace(F @ X @ F.T))
-        Q = np.zeros((A.shape[0], A.shape[0]))
-        Q[:n, :n] = lp.Qd
         X = A @ X @ A.T + Q
     return cost / (len(cycle) * lp.T) + lp.noise_int / lp.T, radius
 
@@ -171,7 +178,7 @@ def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, poli
     ``{"policy", "ratio" (RMS of output over passive), "ms", "ticks"}``, a lower-bound *estimate* of the worst
     case over state-dependent patterns (sampling error about 1 % at 200,000 ticks). Randomness through ``seed``.
     """
-    from .receiver_certificate import Mode, automaton, by_source, noise_factor, tick_map
+    from .receiver_certificate import automaton, simulate_switched, tick_map
 
     if policy not in ("greedy", "latest", "random"):
         raise ValueError(f"policy = {policy!r}: use 'greedy', 'latest' or 'random'")
@@ -182,37 +189,26 @@ def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, poli
     ctx = _setup(ctrl, problem, output, rho)
     lp = ctx.lp
     modes, trans = automaton(lp.N, ctx.d_min, ctx.d_max, silence=False)
-    options = by_source(trans)
     if policy == "greedy":
         missing = [md for md in modes if md not in lyapunov or lyapunov[md].shape != (lp.dim(md),) * 2]
         if missing:
             raise ValueError(f"lyapunov: no matrix of the right size for {len(missing)} of the {len(modes)} modes "
                              f"(e.g. {missing[0]}); give the lyapunov_matrices of a certificate of this receiver")
-    rng = np.random.default_rng(seed)
-    Gv = noise_factor(lp.Qd)
-    maps: dict = {}
+    values: dict = {}                                  # transition -> A' P_dst A + F' F (greedy)
 
-    def m(tr):
-        if tr not in maps:
+    def value(tr):
+        if tr not in values:
             A, F, _y, _extra, _u = tick_map(lp, tr, float(rho), float(rho))
-            maps[tr] = (A, F, A.T @ lyapunov[tr.dst] @ A + F.T @ F if policy == "greedy" else None)
-        return maps[tr]
+            values[tr] = A.T @ lyapunov[tr.dst] @ A + F.T @ F
+        return values[tr]
 
-    mode, warm, cost = Mode(0, ()), 4000, 0.0
-    xi = np.zeros(lp.dim(mode))
-    for k in range(ticks):
-        opts = options[mode]
+    def choose(rng, opts, xi):
         if policy == "greedy":
-            tr = max(opts, key=lambda t: float(xi @ m(t)[2] @ xi))
-        elif policy == "latest":
-            tr = min(opts, key=lambda t: t.k)
-        else:
-            tr = opts[int(rng.integers(len(opts)))]
-        A, F, _ = m(tr)
-        if k >= warm:
-            cost += float(np.sum((F @ xi) ** 2))
-        xi = A @ xi
-        xi[:lp.n] += Gv @ rng.standard_normal(lp.n)
-        mode = tr.dst
-    ms = cost / ((ticks - warm) * lp.T) + lp.noise_int / lp.T
+            return max(opts, key=lambda t: float(xi @ value(t) @ xi))
+        if policy == "latest":
+            return min(opts, key=lambda t: t.k)
+        return opts[int(rng.integers(len(opts)))]
+
+    ms = simulate_switched(lp, (modes, trans), ticks, lambda k: float(rho), choose, seed=seed, warmup=4000,
+                           state_aware=True)[2]
     return {"policy": policy, "ratio": math.sqrt(ms / ctx.passive_ms), "ms": ms, "ticks": ticks, "rho": float(rho)}

@@ -311,6 +311,9 @@ def periodic_path_moments(dims, skeleton, coef, pi, rho_per_tick, rtol: float = 
     plan = _Plan(dims, skeleton)
     stk = _stacked(plan, coef)
     pi = np.asarray(pi, float)
+    moved = float(np.abs(plan.law(pi) - pi).max())
+    if moved > 1e-12:
+        raise ValueError(f"pi is not the chain's stationary law (one tick moves it by {moved:.3g})")
     zero = np.zeros_like(pi)
     eye = [np.broadcast_to(np.eye(s), (plan.count[c], s, s)).copy() for c, s in enumerate(plan.sizes)]
     X, Z = plan.zeros(), eye

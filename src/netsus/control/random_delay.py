@@ -35,7 +35,8 @@ from ..network.fifo_chain import fifo_chain
 from .jump_moments import JumpTransition, path_moments, periodic_path_moments, quadratic_in_rho, stationary_moments
 
 __all__ = ["receiver_mean_squares", "held_loop_mean_squares", "receiver_chain", "receiver_jump_system",
-           "held_loop_jump_system", "random_delay_rows", "receiver_path_certificate", "held_loop_path_certificate"]
+           "held_loop_jump_system", "random_delay_rows", "receiver_path_certificate", "held_loop_path_certificate",
+           "path_summary"]
 
 
 def _check_rho(rho) -> None:
@@ -113,8 +114,7 @@ def _evaluate(chain, dims, make, pm, T, rho, periods):
         path = np.array([float(rho(x)) for x in t])
         _check_rho(path)
         st = stationary_moments(dims, make(float(path[0])), chain.pi, period=chain.N)
-        skel = make(0.0)
-        coef = [quadratic_in_rho(lambda r, i=i: _as_dict(make(r)[i])) for i in range(len(skel))]
+        skel, coef = _coefficients(make)
         res = path_moments(dims, skel, coef, chain.pi, st.X, path, average_from=(periods - 1) * n_span)
         out = _summary(res.cost, pm, T, None)
         out["path_ticks"] = int(path.size - (periods - 1) * n_span)
@@ -128,6 +128,12 @@ def _evaluate(chain, dims, make, pm, T, rho, periods):
 
 def _as_dict(t: JumpTransition) -> dict:
     return {"A": t.A, **t.F}
+
+
+def _coefficients(make):
+    """``(transitions at rho = 0, their quadratic_in_rho coefficients)`` for the path recursions."""
+    skel = make(0.0)
+    return skel, [quadratic_in_rho(lambda r, i=i: _as_dict(make(r)[i])) for i in range(len(skel))]
 
 
 def _periodic(chain, dims, make, pm, T, fault, period) -> dict:
@@ -144,10 +150,7 @@ def _periodic(chain, dims, make, pm, T, fault, period) -> dict:
     n = int(round(float(period) / T))
     path = np.asarray(fault.effectiveness(np.arange(n) * T), float)
     _check_rho(path)
-    skel = make(0.0)
-    coef = [quadratic_in_rho(lambda r, i=i: _as_dict(make(r)[i])) for i in range(len(skel))]
-    if not np.allclose(fifo_law := _law(chain), chain.pi, rtol=0, atol=1e-12):
-        raise ValueError(f"the chain's law is not stationary (moves by {np.abs(fifo_law - chain.pi).max():.3g})")
+    skel, coef = _coefficients(make)
     res = periodic_path_moments(dims, skel, coef, chain.pi, path)
     out = _summary(res.cost, pm, T, None)
     ms_err = {k: v / T for k, v in res.error.items()}
@@ -161,8 +164,16 @@ def _periodic(chain, dims, make, pm, T, fault, period) -> dict:
                f"tick of {T:g} s following {_words(fault)} repeated every {n * T:.6g} s (rho in "
                f"[{path.min():.4g}, {path.max():.4g}]): mean-square exponentially stable (second moments shrink "
                f"by {res.contraction:.3g} over {res.periods} period{'s' if res.periods > 1 else ''}), and the "
-               f"long-run mean squares are the figures given, within "
-               f"ms_error"))
+               f"long-run mean squares are the figures given, within ms_error"))
+    return out
+
+
+def path_summary(cert: dict) -> dict:
+    """The compact form of a path certificate (:func:`receiver_path_certificate`, :func:`held_loop_path_certificate`)
+    that the design certificate and ``netsus analyze --path`` carry: the proof, the figures, no moments."""
+    out = {k: cert[k] for k in ("proven", "claim", "ratio", "ratio_upper", "wk_improvement_pct", "contraction",
+                                "contraction_periods", "period_s", "rho_min", "rho_max", "fault")}
+    out["never_worse_than_passive"] = cert["ratio_upper"]["wk"] <= 1.0
     return out
 
 
@@ -172,14 +183,6 @@ def _words(fault) -> str:
         ph = f" + {d['phase']:g}" if d["phase"] else ""
         return f"rho(t) = {d['offset']:g} + {d['amplitude']:g} sin({d['omega']:g} t{ph})"
     return str(d)
-
-
-def _law(chain) -> np.ndarray:
-    """The chain's law one tick after ``chain.pi``."""
-    out = np.zeros_like(np.asarray(chain.pi, float))
-    for (i, j, _k, p) in chain.transitions:
-        out[j] += p * chain.pi[i]
-    return out
 
 
 def receiver_path_certificate(ctrl, problem, fault=None, period: float | None = None,
@@ -254,10 +257,14 @@ def held_loop_mean_squares(problem, controller, rho=1.0, substeps: int = 4, peri
     independent uniform delays on ``problem``'s network (FIFO, every sample sent), against passive on
     the same model; ``rho`` a constant or a callable of time [s] as in :func:`receiver_mean_squares`."""
     chain, dims, make, _none, T = held_loop_jump_system(problem, controller, substeps)
-    pchain, pdims, pmake, _n, _T = held_loop_jump_system(problem, None, substeps)
+    return _evaluate(chain, dims, make, _held_passive_ms(problem, substeps), T, rho, periods)
+
+
+def _held_passive_ms(problem, substeps: int) -> dict:
+    """Passive mean squares on the held-loop model of :func:`held_loop_jump_system` (rho does not enter)."""
+    pchain, pdims, pmake, _n, T = held_loop_jump_system(problem, None, substeps)
     pas = stationary_moments(pdims, pmake(1.0), pchain.pi, period=pchain.N)
-    pm = {k: v / T for k, v in pas.cost.items()}
-    return _evaluate(chain, dims, make, pm, T, rho, periods)
+    return {k: v / T for k, v in pas.cost.items()}
 
 
 def held_loop_path_certificate(problem, controller, fault=None, period: float | None = None,
@@ -267,10 +274,8 @@ def held_loop_path_certificate(problem, controller, fault=None, period: float | 
     from ..faults.effectiveness import paper_fault
 
     chain, dims, make, _none, T = held_loop_jump_system(problem, controller, substeps)
-    pchain, pdims, pmake, _n, _T = held_loop_jump_system(problem, None, substeps)
-    pas = stationary_moments(pdims, pmake(1.0), pchain.pi, period=pchain.N)
-    pm = {k: v / T for k, v in pas.cost.items()}
-    return _periodic(chain, dims, make, pm, T, paper_fault() if fault is None else fault, period)
+    return _periodic(chain, dims, make, _held_passive_ms(problem, substeps), T,
+                     paper_fault() if fault is None else fault, period)
 
 
 def random_delay_rows(problem, controller, rhos=None) -> list[dict]:

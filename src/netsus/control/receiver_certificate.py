@@ -272,11 +272,12 @@ def noise_factor(Q: np.ndarray) -> np.ndarray:
 
 
 def simulate_switched(lp: _Loop, modes_trans, ticks: int, rho, choose, seed: int = 0, eps: float = 0.0,
-                      warmup: int = 2000):
+                      warmup: int = 2000, state_aware: bool = False):
     """Run the switched system with the plant noise (a brute-force check of the certificate).
 
-    ``choose(rng, options)`` picks a transition among the allowed ones, ``rho(n)`` the effectiveness
-    of tick ``n``, unsent samples get ``e`` uniform on ``+- eps |y|``. Returns ``(u, path, ms)``:
+    ``choose(rng, options)`` picks a transition among the allowed ones (``choose(rng, options, xi)``, the
+    loop's state before the tick, when ``state_aware``), ``rho(n)`` the effectiveness of tick ``n``, unsent
+    samples get ``e`` uniform on ``+- eps |y|``. Returns ``(u, path, ms)``:
     the force per tick [N], the transitions taken and the mean square of the loop's cost output
     over the ticks after ``warmup`` (``sum |F zeta|^2 / (ticks T) + n_z / T``).
     """
@@ -288,7 +289,7 @@ def simulate_switched(lp: _Loop, modes_trans, ticks: int, rho, choose, seed: int
     us, path, cost = [], [], 0.0
     maps: dict = {}
     for k in range(ticks):
-        tr = choose(rng, by_src[mode])
+        tr = choose(rng, by_src[mode], xi) if state_aware else choose(rng, by_src[mode])
         rh = float(rho(k))
         if (tr, rh) not in maps:
             maps[(tr, rh)] = tick_map(lp, tr, rh, rh)

@@ -209,14 +209,10 @@ def receiver_design(problem: DesignProblem):
                                                      pieces=opts.random_delay_pieces)
     path_cert = None
     if opts.path_proof:
-        from ..control.random_delay import receiver_path_certificate
+        from ..control.random_delay import path_summary, receiver_path_certificate
         from ..faults.effectiveness import Sinusoid
 
-        pc = receiver_path_certificate(periodic, bp, Sinusoid(*opts.path_proof))
-        path_cert = {k: pc[k] for k in ("proven", "claim", "ratio", "ratio_upper", "wk_improvement_pct",
-                                        "contraction", "contraction_periods", "period_s", "rho_min", "rho_max",
-                                        "fault")}
-        path_cert["never_worse_than_passive"] = pc["ratio_upper"]["wk"] <= 1.0
+        path_cert = path_summary(receiver_path_certificate(periodic, bp, Sinusoid(*opts.path_proof)))
     info = {
         "route": "receiver", "build_seconds": t_build, "check_seconds": t_check, "solve_seconds": cert.solve_s,
         "receiver_options": {k: getattr(opts, k) for k in ("filter_effectiveness", "force_scale", "force_noise",
