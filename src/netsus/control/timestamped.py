@@ -58,8 +58,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..estimation.loop import checked_estimate, describe_estimator
-
 __all__ = ["KIND", "TimeStampedLQG", "TimeStampedNode", "GAINS", "CHECK_RHOS", "simulate_timestamped",
            "constant_delay_check", "constant_delay_mean_squares", "constant_delay_summary"]
 
@@ -349,12 +347,16 @@ class TimeStampedNode:
         if est is None:
             self.rho_hat.append(1.0)
             return u
+        from ..estimation.loop import checked_estimate   # here: estimation imports the simulator, which imports control
+
         rho_hat = checked_estimate(est, n)
         self.rho_hat.append(rho_hat)
         est.command(n, u / rho_hat)
         return u / rho_hat
 
     def describe(self) -> dict:
+        from ..estimation.loop import describe_estimator
+
         est = self.estimator
         return {"kind": self.c.name, "gain": self.c.gain,
                 "estimator": None if est is None else describe_estimator(est),
