@@ -150,7 +150,10 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
     road : a :class:`~netsus.road.tracks.TrackPair`, or a single-track road
         (then both tracks are identical and the rear wheels follow after
         wheelbase / speed; the road must have a ``speed`` attribute)
-    controller : one DOFController for all corners, four (one per corner), or None (passive)
+    controller : one DOFController for all corners, four (one per corner), or None (passive); or
+        time-stamped receivers (``netsus.control.TimeStampedLQG``, one or four, None corners passive),
+        which run in the Python tick loop (:func:`netsus.sim.node_loop.run_full_car_node_loop`, about
+        60x slower than the compiled one) instead of the compiled kernel
     trigger, fault : one for all corners or four
     network : one Network; each corner draws its own delays and losses from
         ``network.seed`` and its corner index
@@ -162,44 +165,28 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
         evaluations of the model per step instead of 4.
     Other parameters as :func:`netsus.sim.simulate`.
     """
-    if not isinstance(vehicle, FullCarParams):
-        raise ValueError(f"vehicle must be FullCarParams (netsus.vehicle.full_car.full_car()); got {type(vehicle).__name__}")
     duration, controller_rate, substeps = check_run_options(duration, controller_rate, substeps,
                                                             delay_reading, rho_resolution)
-    if integrator not in INTEGRATORS:
-        raise ValueError(f"integrator = {integrator!r} is not known; allowed: {sorted(INTEGRATORS)}")
-    network = network or Network()
-    if not isinstance(road, TrackPair):
-        speed = getattr(road, "speed", None)
-        if speed is None:
-            raise ValueError("a single-track road for the full car needs a speed attribute [m/s]; "
-                             "or pass a netsus.road.tracks.TrackPair")
-        road = TrackPair.identical(road, vehicle.wheelbase, speed)
     ctrls = _four("controller", controller)
     from ..control.controller import DOFController
+    from ..control.timestamped import TimeStampedLQG
 
+    if any(isinstance(c, TimeStampedLQG) for c in ctrls):
+        return _simulate_receivers(vehicle, road, duration, ctrls, network, trigger, fault, controller_rate,
+                                   substeps, delay_reading, integrator, label)
     for c in ctrls:
         if c is not None and not isinstance(c, DOFController):
-            raise ValueError(f"the full car takes DOFControllers (eq. 8) at its corners; got a "
-                             f"{type(c).__name__} (a time-stamped receiver runs on the quarter car only: "
-                             f"netsus.sim.simulate)")
-    trigs = [t or PeriodicTrigger() for t in _four("trigger", trigger)]
-    faults = [effectiveness_profile(f if f is not None else Constant(1.0)) for f in _four("fault", fault)]
+            raise ValueError(f"the full car takes DOFControllers (eq. 8) or time-stamped receivers "
+                             f"(netsus.control.TimeStampedLQG) at its corners; got a {type(c).__name__}")
+    run = prepare_run(vehicle, road, duration, network, trigger, fault, controller_rate, substeps, integrator)
+    road, network, trigs, faults, grid, zr, rho_tick = (run.road, run.network, run.triggers, run.faults, run.grid,
+                                                        run.zr, run.rho_tick)
     h = network.sample_period
-    grid = tick_grid(duration, controller_rate, substeps, h)
-    Tc, tps, n_ticks, dt, t = grid.controller_period, grid.ticks_per_sample, grid.n_ticks, grid.dt, grid.t
-    zr = np.ascontiguousarray(road.elevations(t), dtype=float)
-    if zr.shape != (t.size, 4) or not all_finite(zr):
-        raise ValueError("the track pair must return finite heights [m] of shape (T, 4)")
-    t_tick = grid.t_tick
-    rho_tick = np.ascontiguousarray(np.array([f.effectiveness(t_tick) for f in faults], dtype=float))
-    if np.any(~np.isfinite(rho_tick)) or np.any(rho_tick < 0):
-        raise ValueError("an effectiveness profile returned a negative or non-finite value")
+    Tc, tps, n_ticks = grid.controller_period, grid.ticks_per_sample, grid.n_ticks
     n_samp = grid.n_samples
     taus, losts = [], []
     for c in range(4):
-        net_c = Network(h, network.delay, network.loss_probability, network.reorder, network.seed * 4 + c)
-        tau_c, lost_c = net_c.draw(n_samp)
+        tau_c, lost_c = corner_network(network, c).draw(n_samp)
         taus.append(tau_c)
         losts.append(lost_c)
     tau = np.ascontiguousarray(np.array(taus))
@@ -241,22 +228,93 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
         np.zeros((1, 1)), zr, rho_tick, np.zeros(nx), substeps, tps, Tc,
         np.array([c is not None for c in ctrls]), Ad, Bd, Bdd, Cc, Dc, ridx, delay_mode, trig, tau, lost,
         REORDER[network.reorder], OUT, Xb, Ub, UFb, YHb)
+    return full_car_result(vehicle, road, grid, X, OUT, zr, U, rho_tick, Ys, sent, tau, lost, arrival,
+                           np.where(applied >= 0, applied * Tc, np.nan), label,
+                           {"network": network.describe(), "triggers": [tr.describe() for tr in trigs],
+                            "faults": [f.describe() for f in faults],
+                            "controllers": [None if c is None else c.name for c in ctrls], "duration": duration,
+                            "controller_rate": controller_rate, "substeps": substeps, "integrator": integrator})
+
+
+def prepare_run(vehicle, road, duration, network, trigger, fault, controller_rate, substeps,
+                integrator) -> SimpleNamespace:
+    """The checked inputs of a full-car run, shared by the compiled and the Python loop: the track pair
+    ``road``, the ``network``, four ``triggers`` and ``faults``, the tick ``grid``, the road heights ``zr``
+    (n_steps + 1, 4) [m] and the effectiveness per corner and tick ``rho_tick`` (4, n_ticks)."""
+    if not isinstance(vehicle, FullCarParams):
+        raise ValueError(f"vehicle must be FullCarParams (netsus.vehicle.full_car.full_car()); got {type(vehicle).__name__}")
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator = {integrator!r} is not known; allowed: {sorted(INTEGRATORS)}")
+    network = network or Network()
+    if not isinstance(road, TrackPair):
+        speed = getattr(road, "speed", None)
+        if speed is None:
+            raise ValueError("a single-track road for the full car needs a speed attribute [m/s]; "
+                             "or pass a netsus.road.tracks.TrackPair")
+        road = TrackPair.identical(road, vehicle.wheelbase, speed)
+    trigs = [t or PeriodicTrigger() for t in _four("trigger", trigger)]
+    faults = [effectiveness_profile(f if f is not None else Constant(1.0)) for f in _four("fault", fault)]
+    grid = tick_grid(duration, controller_rate, substeps, network.sample_period)
+    zr = np.ascontiguousarray(road.elevations(grid.t), dtype=float)
+    if zr.shape != (grid.t.size, 4) or not all_finite(zr):
+        raise ValueError("the track pair must return finite heights [m] of shape (T, 4)")
+    rho_tick = np.ascontiguousarray(np.array([f.effectiveness(grid.t_tick) for f in faults], dtype=float))
+    if np.any(~np.isfinite(rho_tick)) or np.any(rho_tick < 0):
+        raise ValueError("an effectiveness profile returned a negative or non-finite value")
+    return SimpleNamespace(road=road, network=network, triggers=trigs, faults=faults, grid=grid, zr=zr,
+                           rho_tick=rho_tick)
+
+
+def _simulate_receivers(vehicle, road, duration, ctrls, network, trigger, fault, controller_rate, substeps,
+                        delay_reading, integrator, label) -> FullCarResult:
+    """Time-stamped receivers (``netsus.control.TimeStampedLQG``) at the corners run in the Python tick loop
+    (:func:`netsus.sim.node_loop.run_full_car_node_loop`): each corner's receiver reads its own packets' time
+    stamps; a None corner is passive."""
+    from ..control.timestamped import TimeStampedLQG
+    from .node_loop import PassiveNode, run_full_car_node_loop
+
+    for c in ctrls:
+        if c is not None and not isinstance(c, TimeStampedLQG):
+            raise ValueError(f"with a time-stamped receiver at one corner, every active corner must carry one "
+                             f"(got a {type(c).__name__}); a DOFC runs in the compiled loop")
+        if c is not None and abs(controller_rate * c.T - 1.0) > 1e-9:
+            raise ValueError(f"controller_rate = {controller_rate:g} Hz does not match the receiver's own rate "
+                             f"{1.0 / c.T:g} Hz (it was designed for that controller period)")
+    if delay_reading != "packet":
+        raise ValueError(f"delay_reading = {delay_reading!r}: the receiver reads each packet's time stamp; only "
+                         f"'packet' applies")
+    h = (network or Network()).sample_period
+    for c in ctrls:
+        if c is not None and abs(h - c.N * c.T) > 1e-9 * h:
+            raise ValueError(f"network sample period h = {h:g} s does not match the receiver's "
+                             f"N T = {c.N} x {c.T:g} s = {c.N * c.T:g} s")
+    nodes = [PassiveNode() if c is None else c.node() for c in ctrls]
+    return run_full_car_node_loop(vehicle, road, duration, nodes, network=network, trigger=trigger, fault=fault,
+                                  controller_rate=controller_rate, substeps=substeps, integrator=integrator,
+                                  label=label, info={"controllers": [None if c is None else c.name for c in ctrls]})
+
+
+def corner_network(network: Network, c: int) -> Network:
+    """Corner ``c``'s own network (0-3, FL FR RL RR): ``network`` with the seed ``4 seed + c``, so that each
+    corner draws its own delays and losses, the same in the compiled and the Python loop."""
+    return Network(network.sample_period, network.delay, network.loss_probability, network.reorder,
+                   network.seed * 4 + c)
+
+
+def full_car_result(vehicle, road, grid, X, OUT, zr, U, rho_tick, Ys, sent, tau, lost, arrival, applied_time,
+                    label: str, info: dict) -> FullCarResult:
+    """The :class:`FullCarResult` of a run: the states ``X`` and kernel outputs ``OUT`` on ``grid`` and the
+    per-corner tick and packet arrays (``applied_time`` [s], NaN where a sample was never applied);
+    ``info`` is merged into the run's description."""
     from ..vehicle.full_car import static_tyre_loads
 
-    out = SimpleNamespace(
-        suspension_deflection=OUT[:, OUT_DEFLECTION:OUT_DEFLECTION + 4], tyre_load=OUT[:, OUT_TYRE_LOAD:OUT_TYRE_LOAD + 4],
-        corner_acceleration=OUT[:, OUT_CORNER_ACC:OUT_CORNER_ACC + 4], heave_acceleration=OUT[:, OUT_CG_ACC],
-        pitch_acceleration=OUT[:, OUT_CG_ACC + 1], roll_acceleration=OUT[:, OUT_CG_ACC + 2],
-        actuator_force=OUT[:, OUT_FORCE:OUT_FORCE + 4])
     return FullCarResult(
-        t=t, x=X, zr=zr, heave_acceleration=out.heave_acceleration, pitch_acceleration=out.pitch_acceleration,
-        roll_acceleration=out.roll_acceleration, corner_acceleration=out.corner_acceleration,
-        suspension_deflection=out.suspension_deflection, tyre_load=out.tyre_load,
-        static_tyre_load=static_tyre_loads(vehicle), tick_control=U, force=out.actuator_force,
-        tick_effectiveness=rho_tick, substeps=substeps, travel_limit=vehicle.travel_limit, sample_period=h, controller_period=Tc,
-        sent=sent, sample_value=Ys, delay=tau, lost=lost, arrival_time=arrival,
-        applied_time=np.where(applied >= 0, applied * Tc, np.nan), label=label,
-        info={"vehicle": vehicle.name, "road": road.describe(), "network": network.describe(),
-              "triggers": [tr.describe() for tr in trigs], "faults": [f.describe() for f in faults],
-              "controllers": [None if c is None else c.name for c in ctrls], "duration": duration,
-              "controller_rate": controller_rate, "substeps": substeps, "integrator": integrator})
+        t=grid.t, x=X, zr=zr, heave_acceleration=OUT[:, OUT_CG_ACC], pitch_acceleration=OUT[:, OUT_CG_ACC + 1],
+        roll_acceleration=OUT[:, OUT_CG_ACC + 2], corner_acceleration=OUT[:, OUT_CORNER_ACC:OUT_CORNER_ACC + 4],
+        suspension_deflection=OUT[:, OUT_DEFLECTION:OUT_DEFLECTION + 4],
+        tyre_load=OUT[:, OUT_TYRE_LOAD:OUT_TYRE_LOAD + 4], static_tyre_load=static_tyre_loads(vehicle),
+        tick_control=U, force=OUT[:, OUT_FORCE:OUT_FORCE + 4], tick_effectiveness=rho_tick,
+        substeps=grid.substeps, travel_limit=vehicle.travel_limit, sample_period=grid.sample_period,
+        controller_period=grid.controller_period, sent=sent, sample_value=Ys, delay=tau, lost=lost,
+        arrival_time=arrival, applied_time=applied_time, label=label,
+        info={"vehicle": vehicle.name, "road": road.describe(), **info})
