@@ -8,7 +8,13 @@ class B at 20 m/s, 400 Hz controller, 1.6 kHz plant grid), best of ``--repeat`` 
 * ``compiled``: ``netsus.sim.simulate`` with the certified paper-network controller (order 6);
 * ``node_loop_dofc``: the same controller in the Python loop (``netsus.estimation.simulate_estimated``
   with the frozen estimate 1, which reproduces the compiled run to 1e-9);
-* ``node_loop_timestamped``: the time-stamped LQG receiver (``netsus.control.timestamped``).
+* ``node_loop_timestamped``: the time-stamped LQG receiver (``netsus.control.timestamped``);
+
+and two of the non-linear full car (Goka 650 buggy, four corner loops, the same road on both tracks):
+
+* ``full_car_compiled``: ``netsus.sim.full_car.simulate_full_car`` with the DOFC at every corner;
+* ``full_car_node_loop_timestamped``: the receiver at every corner, which runs in the Python loop
+  (``netsus.sim.node_loop.run_full_car_node_loop``).
 
 Reports simulated s / wall s of each and the ratios to the compiled run (nothing is asserted).
 """
@@ -45,6 +51,8 @@ def run(duration: float = 60.0, repeat: int = 3) -> dict:
     from netsus.network import IntegralTrigger, Network, UniformDelay
     from netsus.road import ISO8608Road
     from netsus.sim import simulate
+    from netsus.sim.full_car import simulate_full_car
+    from netsus.vehicle.full_car import full_car
 
     p = load_problem(ROOT / "examples/paper/problem.toml")
     ctrl = DOFController.load(ROOT / "examples/sound/paper_direct/paper_direct_mean_design_certified.json")
@@ -53,20 +61,30 @@ def run(duration: float = 60.0, repeat: int = 3) -> dict:
     road = ISO8608Road(road_class="B", speed=20.0, duration=duration, seed=11)
     net = Network(sample_period=0.02, delay=UniformDelay(0.01, 0.05), seed=4)
     trig = IntegralTrigger()
+    fc = full_car()
     runs = {
         "compiled": lambda: simulate(p.plant, road, duration, controller=ctrl, network=net, trigger=trig),
         "node_loop_dofc": lambda: simulate_estimated(p.plant, road, duration, controller=ctrl, network=net,
                                                      trigger=trig),
         "node_loop_timestamped": lambda: simulate_timestamped(ts, bp.vehicle(), road, duration, network=net,
                                                               trigger=trig),
+        "full_car_compiled": lambda: simulate_full_car(fc, road, duration, controller=ctrl, network=net,
+                                                       trigger=trig),
+        "full_car_node_loop_timestamped": lambda: simulate_full_car(fc, road, duration, controller=ts,
+                                                                    network=net, trigger=trig),
     }
     runs["compiled"]()                       # numba compilation or cache load
+    simulate_full_car(fc, road, 1.0, controller=ts, network=net, trigger=trig)   # the per-tick helpers too
     wall = {k: _best(fn, repeat) for k, fn in runs.items()}
     out = {f"{k}_realtime_factor": duration / w for k, w in wall.items()}
     out.update({f"{k}_wall_seconds": w for k, w in wall.items()})
     out["compiled_over_node_loop_dofc"] = wall["node_loop_dofc"] / wall["compiled"]
     out["compiled_over_node_loop_timestamped"] = wall["node_loop_timestamped"] / wall["compiled"]
     out["timestamped_over_dofc_in_the_loop"] = wall["node_loop_timestamped"] / wall["node_loop_dofc"]
+    out["full_car_compiled_over_node_loop_timestamped"] = (wall["full_car_node_loop_timestamped"]
+                                                           / wall["full_car_compiled"])
+    out["full_car_over_quarter_car_node_loop_timestamped"] = (wall["full_car_node_loop_timestamped"]
+                                                              / wall["node_loop_timestamped"])
     out["simulated_seconds"] = duration
     return out
 

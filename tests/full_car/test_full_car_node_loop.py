@@ -81,6 +81,11 @@ def test_receiver_on_the_decoupled_car_is_the_quarter_car_loop(receiver):
     assert np.max(np.abs(rf.corner_acceleration[:, 0] - rq.sprung_acceleration)) < 1e-4 * np.max(
         np.abs(rq.sprung_acceleration))
     np.testing.assert_allclose(rf.tick_control[1], rf.tick_control[0], rtol=0, atol=1e-9 * scale)  # left = right
+    # the full car's per-corner metrics are the quarter car's (its own summary) at that corner
+    mf, mq = rf.metrics(settle=0.1), rq.metrics(settle=0.1)
+    for kf, kq in (("corner_wk_rms_FL_m_s2", "wk_rms_m_s2"), ("rms_deflection_FL_m", "rms_deflection_m"),
+                   ("dtl_ratio_rms_FL", "dtl_ratio_rms"), ("max_deflection_FL_m", "max_deflection_m")):
+        assert mf[kf] == pytest.approx(mq[kq], rel=1e-4), kf
 
 
 def test_receiver_scenario_on_the_full_car(receiver, tmp_path):

@@ -1,5 +1,11 @@
 """Metrics of a full-car result: CG heave / pitch / roll comfort, four corners' travel and tyre loads.
 
+Per corner (``_FL`` .. ``_RR``): the largest and the RMS suspension travel, the RMS dynamic tyre load over
+the static (``dtl_ratio_rms``), the least tyre load and lift-offs, the RMS force, the transmission rate and
+the Wk-weighted RMS of the corner's own accelerometer (the signal a corner controller sees). The keys
+without a corner combine the four: the largest travel, the least load, and for the RMS figures the root of
+the mean of the corners' mean squares.
+
 ISO 2631-1:1997 weightings: Wk for the vertical (heave) acceleration, We for
 the rotational accelerations (pitch, roll), with the rotational axis
 multiplying factors of the standard for a seated person's supporting
@@ -46,6 +52,9 @@ def summarise_full_car(result, settle: float = 0.0) -> dict:
         d = deflection_stats(result.suspension_deflection[keep, c], result.travel_limit)
         ty = tyre_stats(result.tyre_load[keep, c], float(result.static_tyre_load[c]), fs=fs)
         out[f"max_deflection_{corner}_m"] = d["max_abs_m"]
+        out[f"rms_deflection_{corner}_m"] = d["rms_m"]
+        out[f"dtl_ratio_rms_{corner}"] = ty["dtl_ratio_rms"]
+        out[f"corner_wk_rms_{corner}_m_s2"] = rms(weighted_signal(result.corner_acceleration[:, c], fs, "Wk")[keep])
         out[f"deflection_limit_exceeded_{corner}"] = d["exceeded"]
         out[f"min_tyre_load_{corner}_N"] = ty["min_load_N"]
         out[f"liftoff_events_{corner}"] = int(ty["liftoff_events"])
@@ -54,6 +63,10 @@ def summarise_full_car(result, settle: float = 0.0) -> dict:
         ts = transmission_stats(result.sent[c], result.sample_period)
         out[f"transmission_rate_{corner}"] = ts["transmission_rate"]
     out["max_deflection_m"] = float(np.max(np.abs(result.suspension_deflection[keep])))
+    # over the four corners: the root of the mean of the corners' mean squares
+    out["rms_deflection_m"] = float(np.sqrt(np.mean([out[f"rms_deflection_{c}_m"] ** 2 for c in CORNERS])))
+    out["dtl_ratio_rms"] = float(np.sqrt(np.mean([out[f"dtl_ratio_rms_{c}"] ** 2 for c in CORNERS])))
+    out["corner_wk_rms_m_s2"] = float(np.sqrt(np.mean([out[f"corner_wk_rms_{c}_m_s2"] ** 2 for c in CORNERS])))
     out["deflection_limit_exceeded"] = out["max_deflection_m"] > result.travel_limit
     out["min_tyre_load_N"] = float(np.min(result.tyre_load[keep]))
     out["liftoff_events"] = lift_total

@@ -7,10 +7,12 @@ above its wheel through its own sensor node (sampling, trigger) and channel
 may carry its own controller, trigger and fault profile. The plant is the
 non-linear model of :mod:`netsus.vehicle.full_car` (lift-off, bump stops,
 optional progressive spring, asymmetric damper, anti-roll bars, actuator
-limit and lag), integrated by classical fourth-order Runge-Kutta at the
-output grid (``substeps`` per controller tick) with the road linear between
+limit and lag), integrated by Runge-Kutta (Kutta's third-order method by
+default, or the classical fourth-order one) at the output grid (``substeps`` per controller tick) with the road linear between
 grid points. The compiled kernel is :func:`netsus.sim.kernel.run_loops`
 (plant_mode 1); the networked parts are the same code as the quarter car's.
+Time-stamped receivers at the corners run in the Python tick loop
+(:func:`netsus.sim.node_loop.run_full_car_node_loop`) on the same plant steps.
 """
 from __future__ import annotations
 
@@ -152,8 +154,8 @@ def simulate_full_car(vehicle: FullCarParams, road, duration: float, *, controll
         wheelbase / speed; the road must have a ``speed`` attribute)
     controller : one DOFController for all corners, four (one per corner), or None (passive); or
         time-stamped receivers (``netsus.control.TimeStampedLQG``, one or four, None corners passive),
-        which run in the Python tick loop (:func:`netsus.sim.node_loop.run_full_car_node_loop`, about
-        60x slower than the compiled one) instead of the compiled kernel
+        which run in the Python tick loop (:func:`netsus.sim.node_loop.run_full_car_node_loop`; about
+        26 x real time, 100 x slower than the compiled kernel with DOFCs: ``bench/bench_node_loop.py``)
     trigger, fault : one for all corners or four
     network : one Network; each corner draws its own delays and losses from
         ``network.seed`` and its corner index
