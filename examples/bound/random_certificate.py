@@ -1,13 +1,17 @@
 """Mean-square certificate of a designed receiver under i.i.d. uniform delays (netsus.control.random_certificate).
 
 python examples/bound/random_certificate.py PROBLEM.toml RECEIVER.json [--pieces K] [--rho-min R] [--rho-max R]
-                                            [--margin M] [--jobs J] [--out FILE.json]
+                                            [--margin M] [--jobs J] [--trigger integral|relative]
+                                            [--epsilon EPS] [--out FILE.json]
 
 PROBLEM.toml is the design problem of the receiver route (examples/sound/*_problem_receiver.toml),
 RECEIVER.json its certificate (netsus design --out). Proves, piece by piece (one LMI per chain state of
 the random FIFO channel, every LMI re-checked in numpy), a bound on the long-run Wk RMS for delays
 independent per packet and uniform on the problem's interval and every constant effectiveness in
-[R_min, R_max] (default the problem's), and compares it with passive. Prints JSON; --out writes it.
+[R_min, R_max] (default the problem's), and compares it with passive. With --trigger, behind that event
+trigger instead (netsus.control.trigger_certificate: every sequence of sent and unsent samples it admits, the
+unsent ones used by the receiver's silence rule; --epsilon the trigger's, default the receiver's silence).
+Prints JSON; --out writes it.
 """
 import argparse
 import json
@@ -27,8 +31,18 @@ ap.add_argument("--rho-min", type=float, default=None)
 ap.add_argument("--rho-max", type=float, default=None)
 ap.add_argument("--margin", type=float, default=1e-5)
 ap.add_argument("--jobs", type=int, default=1)
+ap.add_argument("--trigger", choices=("integral", "relative"), default=None)
+ap.add_argument("--epsilon", type=float, default=None)
 ap.add_argument("--out", default=None)
 a = ap.parse_args()
+
+
+def _progress(c):
+    r = c.info["rho_range"]
+    print(f"piece [{r[0]:g}, {r[1]:g}]: {c.ratio:.4f} x passive ({c.status}, {c.solve_s:.0f} s)", file=sys.stderr,
+          flush=True)
+
+
 try:
     p = load_problem(a.problem)
     ctrl = load_controller(a.receiver)
@@ -36,8 +50,15 @@ try:
         raise ValueError(f"{a.receiver}: not a time-stamped receiver (a DOFC: see netsus analyze --random-delay)")
     lo = p.faults.effectiveness_min if a.rho_min is None else a.rho_min
     hi = p.faults.effectiveness_max if a.rho_max is None else a.rho_max
+    if a.epsilon is not None and a.trigger is None:
+        raise ValueError("--epsilon needs --trigger")
+    if a.trigger is not None and getattr(ctrl, "silence", None) is None:
+        raise ValueError(f"{a.receiver}: the receiver has no silence rule; --trigger proves a receiver that uses "
+                         f"unsent samples (design it with [sound] silence)")
+    trig = None if a.trigger is None else {"kind": a.trigger,
+                                           "epsilon": ctrl.silence if a.epsilon is None else a.epsilon}
     out = certify_receiver_random_pieces(ctrl, bound_problem(p), "wk", rho_range=(lo, hi), pieces=a.pieces,
-                                         margin=a.margin, jobs=a.jobs)
+                                         margin=a.margin, jobs=a.jobs, trigger=trig, progress=_progress)
 except (ValueError, DesignError) as err:
     sys.exit(f"random_certificate.py: {err}")
 out["receiver"] = a.receiver

@@ -45,6 +45,14 @@ def designed():
     return design(_small(random_delay_pieces=1, path_proof=(0.99, 0.01, 0.2)))
 
 
+@pytest.fixture(scope="module")
+def designed_behind_trigger():
+    """The same receiver designed at rho = 1 alone (one vertex: the trigger proof's LMI solves in ~90 s, four
+    times faster than over [0.98, 1]) with the proof behind the paper's integral trigger."""
+    p = _small(random_delay_pieces=1, trigger_proof="integral", trigger_proof_pieces=1)
+    return design(p.replace(faults=dc.replace(p.faults, effectiveness_min=1.0)))
+
+
 def test_bound_problem_is_the_design_problem():
     p = load_problem(FAST)
     bp = bound_problem(p)
@@ -64,7 +72,7 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
     assert is_receiver(res.controller) and res.status == "certified" and res.gamma is None
     c = res.certificate["certificate"]
     assert c["proven"] is True and c["never_worse_than_passive"] is True and res.certificate["status"] == "certified"
-    assert "periodic transmission" in c["statement"] and c["triggers"]["integral"].startswith("NOT certified")
+    assert "periodic transmission" in c["statement"] and c["triggers"]["dynamic"].startswith("NOT certified")
     # independent exact figures at constant delays (periodic Lyapunov equations): the LMI bound covers every
     # FIFO pattern, a constant delay included, so it cannot be below any of them
     bp = bound_problem(_small())
@@ -97,6 +105,32 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
     assert math.isclose(lim["achievable_wk_improvement_pct"], rd_bound["achievable"]["improvement_pct"]["wk"],
                         rel_tol=1e-9)
     assert lim["fraction_of_limit"] >= 0.8
+
+
+def test_receiver_trigger_proof_covers_the_simulated_triggers(designed_behind_trigger):
+    """``[sound] trigger_proof = "integral"``: the receiver behind the paper's integral trigger (and the relative
+    one) with epsilon = silence is proven for i.i.d. delays; the bound lies above the periodic i.i.d. bound (it
+    covers more) and above what the quarter-car simulator gives behind both triggers at rho = 1."""
+    from netsus.network import IntegralTrigger, PeriodicTrigger, RelativeTrigger
+
+    designed = designed_behind_trigger
+    c = designed.certificate["certificate"]
+    trc, rnd = c["trigger_certificate"], c["random_delay_certificate"]
+    eps = designed.controller.silence
+    assert trc["proven"] and trc["trigger"] == {"kind": "integral", "epsilon": eps}
+    assert rnd["ratio"] < trc["ratio"] < 1.0 and trc["never_worse_than_passive"]
+    assert c["triggers"]["integral"].startswith("certified for i.i.d.") and c["triggers"]["relative"].startswith(
+        "certified for i.i.d.")
+    assert "integral trigger" in c["statement"]
+    p = _small()
+    road = ISO8608Road("B", speed=20.0, duration=60.0, seed=11)
+    net = Network(p.network.sensor_period, UniformDelay(p.network.delay_min, p.network.delay_max), seed=4)
+    base = simulate(p.plant, road, 60.0, network=net, trigger=PeriodicTrigger()).metrics(settle=2.0)["wk_rms_m_s2"]
+    for trig in (IntegralTrigger(epsilon=eps, max_interval=1.0), RelativeTrigger(epsilon=eps)):
+        r = simulate(p.plant, road, 60.0, controller=designed.controller, network=net, trigger=trig)
+        assert 0.3 < r.transmission_rate < 0.8                       # the trigger holds samples back
+        ratio = r.metrics(settle=2.0)["wk_rms_m_s2"] / base
+        assert ratio <= trc["ratio"] * 1.01, (trig.label, ratio, trc["ratio"])
 
 
 def test_receiver_certificate_round_trip_and_simulation(designed, tmp_path):
@@ -154,6 +188,10 @@ def test_receiver_route_scope_and_bad_input():
         SoundOptions(route="receiver", silence=1.5)
     with pytest.raises(ValueError, match="sound.route = 'reciever'"):
         SoundOptions(route="reciever")
+    with pytest.raises(ValueError, match="sound.trigger_proof needs sound.silence"):
+        SoundOptions(route="receiver", trigger_proof="integral")
+    with pytest.raises(ValueError, match="sound.trigger_proof = 'dynamic'"):
+        SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3)
     with pytest.raises(ValueError, match=r"sound.path_proof = \[0.6, 0.3\]"):
         SoundOptions(route="receiver", path_proof=(0.6, 0.3))
     with pytest.raises(ValueError, match=r"path_proof: rho\(t\) spans \[0.1, 0.9\], outside"):

@@ -65,7 +65,6 @@ def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     import cvxpy as cp
 
     from ..design._sdp import LmiCheck, raise_on_failures, recheck
-    from ..design.errors import InfeasibleError, SolverError
 
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
@@ -104,22 +103,7 @@ def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     prob = cp.Problem(cp.Minimize(obj), cons)
     where = (f"i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho path in "
              f"[{lo:g}, {hi:g}]")
-    kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            prob.solve(solver=solver, verbose=verbose, **kw)
-    except cp.error.SolverError as err:
-        raise SolverError(f"random-delay receiver certificate: the solver failed ({err}); nothing is proven for "
-                          f"{where}") from err
-    secs = time.perf_counter() - t0
-    status = str(prob.status)
-    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        raise InfeasibleError(f"random-delay receiver certificate: infeasible ({status}): no mean-square decrease "
-                              f"with one quadratic form per channel state for {where}; nothing is proven")
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        raise SolverError(f"random-delay receiver certificate: solver status {status!r}; nothing is proven for {where}")
+    status, secs = solve_jump_lmi(prob, solver, verbose, "random-delay receiver certificate", where)
     Pv = [0.5 * (x.value + x.value.T) for x in P]
     margins, failures = recheck([LmiCheck(f"P{i}", Pv[i], "pos") for i in range(len(Pv))])
     for b in blocks:
@@ -142,6 +126,32 @@ def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
                                info={"delay_model": "iid_uniform", "rho_range": [lo, hi],
                                      "margin_proven": delta / 2, "cost_unit": cn, "noise_int": lp.noise_int,
                                      "fault": "any path in the interval (constant over each tick)"})
+
+
+def solve_jump_lmi(prob, solver: str, verbose: bool, what: str, where: str) -> tuple[str, float]:
+    """Solve a jump-system certificate's SDP ``prob``; ``(status, seconds)`` when it is optimal (or
+    ``optimal_inaccurate``: the numpy re-check that follows decides). A solver failure or any other status
+    is a :class:`netsus.design.errors.DesignError` naming ``what`` and ``where`` (what is then not proven)."""
+    import cvxpy as cp
+
+    from ..design.errors import InfeasibleError, SolverError
+
+    kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
+    t0 = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            prob.solve(solver=solver, verbose=verbose, **kw)
+    except cp.error.SolverError as err:
+        raise SolverError(f"{what}: the solver failed ({err}); nothing is proven for {where}") from err
+    secs = time.perf_counter() - t0
+    status = str(prob.status)
+    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        raise InfeasibleError(f"{what}: infeasible ({status}): no mean-square decrease with one quadratic form per "
+                              f"channel state for {where}; nothing is proven")
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        raise SolverError(f"{what}: solver status {status!r}; nothing is proven for {where}")
+    return status, secs
 
 
 @dataclass
@@ -192,23 +202,54 @@ def _setup_jump(ctrl, problem, output) -> _JumpSetup:
 
 
 def _piece(args):
-    ctrl, problem, output, rng, margin = args
-    return certify_receiver_random(ctrl, problem, output, rho_range=rng, margin=margin)
+    ctrl, problem, output, rng, margin, trigger = args
+    if trigger is None:
+        return certify_receiver_random(ctrl, problem, output, rho_range=rng, margin=margin)
+    from .trigger_certificate import certify_receiver_trigger
+
+    return certify_receiver_trigger(ctrl, problem, epsilon=trigger["epsilon"], output=output, rho_range=rng,
+                                    margin=margin, trigger=trigger["kind"])
+
+
+class _Inline:
+    """``map`` in this process (the one-job case of a process pool)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @staticmethod
+    def map(fn, items):
+        return map(fn, items)
 
 
 def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 16,
-                                   margin: float = 1e-5, jobs: int = 1) -> dict:
+                                   margin: float = 1e-5, jobs: int = 1, trigger: dict | None = None,
+                                   progress=None) -> dict:
     """:func:`certify_receiver_random` on ``pieces`` equal pieces of ``rho_range``, each its own LMI.
 
     Each piece covers every effectiveness path inside it (arbitrary from tick to tick), so together they
     cover every *constant* rho in the range (a path that crosses pieces is not covered), with the RMS of
     ``output`` at most the largest piece bound: ``ratio`` (x passive), ``never_worse_than_passive``.
-    ``jobs > 1`` solves pieces in that many processes. Returns plain data (``pieces``: per piece the range,
-    ratio, status, seconds); a piece that fails raises its ``DesignError``, naming the piece.
+    ``trigger = {"kind": "relative" | "integral", "epsilon": eps}`` proves each piece behind that event
+    trigger instead (:func:`netsus.control.trigger_certificate.certify_receiver_trigger`). ``jobs > 1``
+    solves pieces in that many processes; ``progress(cert)``, if given, is called with each piece's
+    certificate as it is proven (in order). Returns plain data (``pieces``: per piece the range, ratio,
+    status, seconds); a piece that fails raises its ``DesignError``, naming the piece.
     """
     from concurrent.futures import ProcessPoolExecutor
 
     from ..design.errors import DesignError
+
+    if trigger is not None:
+        from .trigger_certificate import TRIGGERS
+
+        if not (isinstance(trigger, dict) and set(trigger) == {"kind", "epsilon"} and trigger["kind"] in TRIGGERS
+                and isinstance(trigger["epsilon"], (int, float)) and 0.0 < trigger["epsilon"] < 1.0):
+            raise ValueError(f"trigger = {trigger!r}: use None (every sample sent) or {{'kind': one of {TRIGGERS}, "
+                             f"'epsilon': a number in (0, 1)}}")
 
     if isinstance(pieces, bool) or not isinstance(pieces, (int, np.integer)) or not (1 <= pieces <= 200):
         raise ValueError(f"pieces = {pieces!r} must be an integer in [1, 200]")
@@ -217,23 +258,28 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
-    tasks = [(ctrl, problem, output, r, margin) for r in _piece_cores(lo, hi, int(pieces))]
+    tasks = [(ctrl, problem, output, r, margin, trigger) for r in _piece_cores(lo, hi, int(pieces))]
     t0 = time.perf_counter()
     certs = []
     try:
-        if jobs == 1:
-            certs = [_piece(t) for t in tasks]
-        else:
-            with ProcessPoolExecutor(max_workers=int(jobs)) as ex:
-                certs = list(ex.map(_piece, tasks))
+        with ProcessPoolExecutor(max_workers=int(jobs)) if jobs > 1 else _Inline() as ex:
+            for c in ex.map(_piece, tasks):
+                certs.append(c)
+                if progress is not None:
+                    progress(c)
     except DesignError as err:
         raise type(err)(f"random-delay receiver certificate, {pieces} pieces of [{lo:g}, {hi:g}]: {err}") from err
     worst = max(certs, key=lambda c: c.ratio)
+    sending = ("every sample sent" if trigger is None else
+               f"behind the {trigger['kind']} trigger with epsilon {trigger['epsilon']:g}, every sequence of sent and "
+               f"unsent samples it admits")
+    stab = ("mean-square stable" if trigger is not None and trigger["kind"] == "integral" else
+            "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
-             f"(FIFO channel, every sample sent) and every constant effectiveness in [{lo:g}, {hi:g}] (and every "
-             f"path inside one of {pieces} equal pieces): mean-square exponentially stable, and the long-run RMS of "
+             f"(FIFO channel, {sending}) and every constant effectiveness in [{lo:g}, {hi:g}] (and every "
+             f"path inside one of {pieces} equal pieces): {stab}, and the long-run RMS of "
              f"{output} is at most {worst.rms_bound:.6g} ({worst.ratio:.4f} x passive)")
-    return {"proven": all(c.proven for c in certs), "output": output, "delay_model": "iid_uniform",
+    return {"proven": all(c.proven for c in certs), "output": output, "delay_model": "iid_uniform", "trigger": trigger,
             "rho_range": [lo, hi], "ratio": worst.ratio, "rms_bound": worst.rms_bound,
             "passive_rms": worst.passive_rms, "never_worse_than_passive": worst.ratio <= 1.0, "claim": claim,
             "seconds": time.perf_counter() - t0,

@@ -239,6 +239,8 @@ class AnalysisOptions:
 #: gain factors method "sound" tries, in order, when its candidate is not certified
 SOUND_BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
 SOUND_ROUTES = ("lqg", "direct", "receiver")
+#: the event triggers ``[sound] trigger_proof`` can prove the receiver behind (netsus.control.trigger_certificate)
+SOUND_TRIGGER_PROOFS = ("integral", "relative")
 SOUND_TUNE_OBJECTIVES = ("worst", "mean")
 
 
@@ -305,6 +307,13 @@ class SoundOptions:
         paper's is ``[0.6, 0.3, 0.2]``); adds the proof of mean-square stability and the exact long-run RMS
         along it for i.i.d. uniform delays (``netsus.control.random_delay.receiver_path_certificate``, about
         1 min). Empty (default): skipped
+    trigger_proof : receiver route only: ``"integral"`` or ``"relative"`` proves the receiver behind that event
+        trigger with epsilon = ``silence`` (required) for i.i.d. uniform delays, every sequence of sent and
+        unsent samples the trigger admits and every constant rho (``trigger_proof_pieces`` equal pieces;
+        ``netsus.control.trigger_certificate``; "integral" is the paper's windowed trigger and covers the
+        relative one too). Absent (default): skipped; the triggers are then validated by simulation only
+    trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; about 2 min
+        per piece on the fast network, 8 min on the paper network)
     """
 
     route: str = "lqg"
@@ -331,12 +340,14 @@ class SoundOptions:
     design_tyre_budget: float | None = None
     random_delay_pieces: int = 0
     path_proof: tuple[float, ...] = ()
+    trigger_proof: str | None = None
+    trigger_proof_pieces: int = 16
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
             raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
         for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1), ("tune_delay_step", 1),
-                         ("certify_order", 0), ("random_delay_pieces", 0)):
+                         ("certify_order", 0), ("random_delay_pieces", 0), ("trigger_proof_pieces", 1)):
             val = getattr(self, name)
             if isinstance(val, bool) or int(val) != val or val < lo:
                 raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")
@@ -392,6 +403,13 @@ class SoundOptions:
             raise ValueError(f"sound.path_proof = {list(path)!r}: give [offset, amplitude >= 0, omega > 0 rad/s] "
                              f"of rho(t) = offset + amplitude sin(omega t), or leave it empty")
         object.__setattr__(self, "path_proof", path)
+        if self.trigger_proof is not None:
+            if self.trigger_proof not in SOUND_TRIGGER_PROOFS:
+                raise ValueError(f"sound.trigger_proof = {self.trigger_proof!r} is not known; allowed: "
+                                 f"{list(SOUND_TRIGGER_PROOFS)} (or absent)")
+            if self.silence is None:
+                raise ValueError("sound.trigger_proof needs sound.silence (the trigger's epsilon, in (0, 1)): the "
+                                 "proof is of the receiver that uses unsent samples by the silence rule")
 
 
 @dataclass(frozen=True)

@@ -35,14 +35,17 @@ a sample that has not arrived by its deadline ``lN + ceil(tau_M / T)`` was not s
 waits for the one ahead, so it arrives by ``l h + max_(j <= l) tau_j <= l h + tau_M``, i.e. by its
 deadline; with every sample sent the rule never fires and the receiver is the one without it, which is
 the system the LMI is solved for (``tests/design/test_sound_receiver.py`` checks in the simulator that
-the two give the same force, sample for sample). Under an event trigger the rule acts; that loop is
-validated by simulation only.
+the two give the same force, sample for sample). Under an event trigger the rule acts; ``[sound]
+trigger_proof = "integral"`` (or ``"relative"``) proves that loop too, for i.i.d. uniform delays and every
+constant rho (:func:`netsus.control.trigger_certificate.certify_receiver_trigger` on ``trigger_proof_pieces``
+pieces, with epsilon = ``silence``); without it the triggered loop is validated by simulation only.
 
 ``[faults] vertices`` (the DOFC polytope of eq. 20) are not used: the proof covers the whole
 effectiveness interval. ``design(..., certify=False)`` does not skip the proof: it is the design.
 
-Scope, stated in the certificate: periodic transmission only (the relative-trigger automaton of
-``certify_receiver`` does not solve for these receivers); a constant unknown fault when ``rho_pieces > 1``
+Scope, stated in the certificate: periodic transmission for every delay pattern (the relative-trigger
+automaton of ``certify_receiver`` does not solve for these receivers), event triggers for i.i.d. delays
+only and only with ``trigger_proof``; a constant unknown fault when ``rho_pieces > 1``
 (``[faults] rate_max = 0`` is required then); no slow-fault (rate) claim (the dwell-time certificate
 of ``docs/bound.md`` section 11 proves rates far below the paper's rho(t) for these receivers, so it
 is left to ``examples/bound/receiver_certificate.py --overlap``).
@@ -207,6 +210,14 @@ def receiver_design(problem: DesignProblem):
 
         random_cert = certify_receiver_random_pieces(periodic, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
                                                      pieces=opts.random_delay_pieces)
+    trigger_cert = None
+    if opts.trigger_proof:
+        from ..control.random_certificate import certify_receiver_random_pieces
+
+        # the receiver as built (with its silence rule), behind the trigger with epsilon = silence
+        trigger_cert = certify_receiver_random_pieces(ctrl, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
+                                                      pieces=opts.trigger_proof_pieces,
+                                                      trigger={"kind": opts.trigger_proof, "epsilon": opts.silence})
     path_cert = None
     if opts.path_proof:
         from ..control.random_delay import path_summary, receiver_path_certificate
@@ -235,6 +246,7 @@ def receiver_design(problem: DesignProblem):
                             "time-stamped receiver (FIFO)"},
         "receiver_certificate": cert.to_dict(),
         "random_delay_certificate": random_cert,
+        "trigger_certificate": trigger_cert,
         "path_certificate": path_cert,
     }
     return ctrl, info
@@ -255,6 +267,11 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
     if rnd is not None:
         stmt += (f" And, by the mean-square LMI of netsus.control.random_certificate ({len(rnd['pieces'])} piece(s)), "
                  f"{rnd['claim']} ({'never worse than passive' if rnd['never_worse_than_passive'] else 'ABOVE passive'}).")
+    trc = info.get("trigger_certificate")
+    if trc is not None:
+        stmt += (f" And, by the mean-square LMI behind the event trigger of netsus.control.trigger_certificate "
+                 f"({len(trc['pieces'])} piece(s)), {trc['claim']} "
+                 f"({'never worse than passive' if trc['never_worse_than_passive'] else 'ABOVE passive'}).")
     pth = info.get("path_certificate")
     if pth is not None:
         stmt += (f" And, by the positive second-moment map over the path's period "
@@ -269,12 +286,21 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                  f"travel {rd['rho_max']['ratio']['travel']:.4f}, tyre {rd['rho_max']['ratio']['tyre']:.4f} x passive; "
                  f"at rho = {rd['rho_min']['rho']:g}: Wk {rd['rho_min']['wk_improvement_pct']:+.3f} %.")
     sil = problem.sound.silence
+    if trc is None:
+        triggers_line = ("Event triggers (the traditional, dynamic and the paper's integral trigger) are not covered: "
+                         "the receiver " + ("ignores unsent samples" if sil is None else
+                                            f"uses an unsent sample as y_ref +- {sil:g} |y_ref| (the silence rule, "
+                                            f"which never fires with every sample sent on the FIFO channel, so the "
+                                            f"proof is of this receiver)")
+                         + " and is validated for them by simulation only ([sound] trigger_proof proves them for "
+                           "i.i.d. delays).")
+    else:
+        triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} (the "
+                         f"{trc['trigger']['kind']} trigger" + (" and the relative one" if trc['trigger']['kind'] ==
+                                                               "integral" else "") +
+                         "), not for every delay pattern; the dynamic trigger is validated by simulation only.")
     not_proven = [
-        "Event triggers (the traditional, dynamic and the paper's integral trigger) are not covered: the receiver "
-        + ("ignores unsent samples" if sil is None else
-           f"uses an unsent sample as y_ref +- {sil:g} |y_ref| (the silence rule, which never fires with every "
-           f"sample sent on the FIFO channel, so the proof is of this receiver)")
-        + " and is validated for them by simulation only.",
+        triggers_line,
         "A rho that moves between pieces is not covered (rho_pieces > 1); no rate of change is certified"
         + (" (only the one periodic path above, for i.i.d. delays)." if pth is not None else "."),
         "Packet loss, reordering beyond FIFO, actuator saturation and the non-linear full vehicle are outside the "
@@ -295,8 +321,8 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
         "sizes": {"modes": rc["modes"], "transitions": rc["transitions"], "lmis": rc["lmis"]},
         # what "checks" and "certificate" carry is not repeated here
         "design": {k: v for k, v in info.items() if k not in ("receiver_certificate", "random_delay_certificate",
-                                                               "path_certificate", "constant_delay", "random_delay",
-                                                               "limit")},
+                                                               "trigger_certificate", "path_certificate",
+                                                               "constant_delay", "random_delay", "limit")},
         "checks": {"verdicts": {"constant-delay loops": "all stable, none worse than passive",
                                 "random-delay budgets": "met at rho_max"},
                    "constant_delay": info["constant_delay"], "random_delay": rd, "limit": lim},
@@ -312,13 +338,26 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                         "ratio": rc["ratio"], "never_worse_than_passive": rc["never_worse_than_passive"],
                         "rho_range": [f.effectiveness_min, f.effectiveness_max],
                         "pieces": rc.get("pieces", [{"rho_range": rc.get("rho_range"), "ratio": rc["ratio"]}]),
-                        "triggers": {"periodic": "certified",
-                                     "relative": "NOT certified (validated by simulation only)",
-                                     "dynamic": "NOT certified (validated by simulation only)",
-                                     "integral": "NOT certified: the paper's windowed integral trigger is validated by "
-                                                 "simulation only"},
+                        "triggers": _trigger_verdicts(trc),
                         "random_delay_certificate": rnd,
+                        "trigger_certificate": trc,
                         "path_certificate": pth,
                         "validated": validated, "not_proven": not_proven},
     }
     return _clean(cert)
+
+
+def _trigger_verdicts(trc: dict | None) -> dict:
+    """What the certificate says of each trigger, given the trigger proof (None: not asked for)."""
+    out = {"periodic": "certified (every FIFO delay pattern)",
+           "relative": "NOT certified (validated by simulation only)",
+           "dynamic": "NOT certified (validated by simulation only)",
+           "integral": "NOT certified: the paper's windowed integral trigger is validated by simulation only"}
+    if trc is not None:
+        eps, kind = trc["trigger"]["epsilon"], trc["trigger"]["kind"]
+        verdict = (f"certified for i.i.d. uniform delays with epsilon <= {eps:g} (not for every delay pattern): Wk RMS "
+                   f"at most {trc['ratio']:.4f} x passive for every constant rho")
+        out["relative"] = verdict
+        if kind == "integral":
+            out["integral"] = verdict + " (window since the last sent sample, rhs the samples' sum, any h_M)"
+    return out

@@ -1,0 +1,230 @@
+"""A certificate for the time-stamped receiver behind an event trigger (the relative one, or the paper's
+integral one), with random delays.
+
+:mod:`netsus.control.random_certificate` proves a mean-square bound for independent uniform delays when every
+sample is sent. Behind the relative trigger (:class:`netsus.network.RelativeTrigger`, ``epsilon``) a sample
+``y_l`` is not sent when ``(y_ref - y_l)^2 <= epsilon^2 y_l^2``, ``y_ref`` the last sent value, and the
+receiver's silence rule (:class:`netsus.control.timestamped.TimeStampedNode`) processes it as the value
+``y_ref = y_l + e_l`` with its silence gain ``K_silence``: once a younger sample is delivered, or at its
+deadline. Given the trigger's choices the channel and the receiver's processing form the Markov chain of
+:func:`netsus.network.fifo_chain.triggered_fifo_chain` (exact, the delays being independent); the choices are
+the trigger's, a function of the state, so the loop is a Markov decision process with the error ``e_l``
+constrained by ``e_l^2 <= epsilon^2 y_l^2``.
+
+Certificate: one matrix ``P_s > 0`` per chain state, ``t_q`` per tick phase and, for every state ``s``,
+every action ``a`` of the trigger at ``s`` (send, or not and then with an error ``e`` in the sector), and every
+vertex of ``(rho at the sample, rho over the tick)``::
+
+    Pi - tau eps^2 y'y - sum over outcomes s -> s' of  p (A' P_s' A + F' F)  >=  0,
+    Pi = diag(P_s - delta I, tau [e]),    tau >= 0 (only for the action "not sent")
+    t_q >= sum over outcomes p tr(P_s' Q)                     (every s at phase q and every a)
+
+(``A``, ``F``, ``y`` of :func:`netsus.control.receiver_certificate.tick_map`, multi-affine in the two rho's,
+the left side concave in them, so the box's vertices prove it on the box; the S-procedure, Yakubovich 1971,
+Boyd et al. 1994 sec. 2.6.3, turns the sector into ``tau``). Then ``E V(n+1) <= E V(n) - E cost(n) -
+delta E|xi_n|^2 + t_(n mod N)`` for every trigger sequence the sector admits (whatever the trigger decides
+from), every effectiveness path in the interval (constant over each tick) and the delays independent
+uniform: the loop is mean-square exponentially stable and its long-run mean square is at most
+``(sum_q t_q / N) / T`` plus the within-tick noise term. The noise term is a worst case over states and
+actions (the trigger chooses the law of the states), not the stationary average of the periodic
+certificate, so with every sample sent (``sent_only = True``, for comparison) the bound can be looser than
+:func:`~netsus.control.random_certificate.certify_receiver_random`'s (on the fast network at rho = 1 the two
+agree to 1e-6).
+
+Two triggers (``trigger``):
+
+* ``"relative"``: one ``tau`` per LMI. The sector holds for every unsent sample, so each tick's inequality
+  holds and the decrease is per tick: mean-square exponential stability.
+* ``"integral"`` (default): one ``tau`` for every LMI. The paper's integral trigger
+  (:class:`netsus.network.IntegralTrigger`, ``window = "since_last"``, ``rhs = "samples"``: not sent when
+  ``sum e_m^2 <= eps^2 sum y_m^2`` over the samples since the last sent one, this one included) does not bound
+  each error, but every run of unsent samples keeps ``sum (e_m^2 - eps^2 y_m^2) <= 0`` (the condition at its
+  last sample), so the sum of ``tau (e^2 - eps^2 y^2)`` over any horizon is ``<= 0`` with a common ``tau``: an
+  integral quadratic constraint (Megretski & Rantzer, IEEE TAC 42(6), 1997) whose multiplier is constant in
+  time. Summing the per-tick inequalities then gives the same long-run bound and ``sum E|xi_n|^2 < inf``
+  without noise (mean-square stability). It covers the relative trigger too (each sample's sector implies
+  every run's), with any forced transmission (a sent sample is always an admissible action) and any ``h_M``.
+
+Not covered: the dynamic trigger (its internal variable lets a run's sum go positive), loss, a channel that
+drops stale packets, and the start-up before the first sample arrives (the receiver has no reference value
+then; it does not change the long-run figure or stability).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .random_certificate import solve_jump_lmi
+from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
+                                   _cost_unit, _scales, automaton, closed_loop, tick_map)
+
+__all__ = ["certify_receiver_trigger", "TRIGGERS"]
+
+#: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI) or summed
+#: over each run of unsent samples (the paper's integral trigger: one multiplier for all)
+TRIGGERS = ("relative", "integral")
+
+#: the factor by which the decrease asked for is raised, once, when the solver's point fails the re-check
+RETRY_FACTOR = 3.0
+
+
+def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output: str = "wk", rho_range=(0.2, 1.0),
+                             margin: float = 1e-5, sent_only: bool = False, trigger: str = "integral",
+                             solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
+    """Prove the bound of the module docstring for ``ctrl`` behind the relative trigger with ``epsilon``.
+
+    ``ctrl``: a stationary-gain :class:`netsus.control.timestamped.TimeStampedLQG` with the silence rule
+    (``silence`` set); ``problem``: its :class:`netsus.bound.BoundProblem` (noise-free accelerometer);
+    ``epsilon`` [dimensionless, in (0, 1)]: the trigger's (default the receiver's ``silence``; the relative
+    trigger's ``epsilon2`` is its square); ``rho_range`` the effectiveness interval; ``margin`` the decrease
+    asked per tick (scaled coordinates; the re-check proves half of it; raised once by ``RETRY_FACTOR`` when the
+    solver's point fails the re-check, ``info["margins_tried"]``); ``sent_only``: only the action "send"
+    (periodic transmission, for comparison). Returns a :class:`ReceiverCertificate` (``info["delay_model"] =
+    "iid_uniform"``, ``info["trigger"]``). Raises ``ValueError`` for bad input and the
+    :class:`netsus.design.errors.DesignError` family when the solve or the numpy re-check fails.
+    """
+    import cvxpy as cp
+
+    from ..bound.ages import uniform_delay_cdf
+    from ..design._sdp import LmiCheck, assemble, raise_on_failures, recheck
+    from ..network.fifo_chain import triggered_fifo_chain
+
+    lo, hi = (float(v) for v in rho_range)
+    if not (0.0 < lo <= hi):
+        raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
+        raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
+    if getattr(ctrl, "silence", None) is None or getattr(ctrl, "K_silence", None) is None:
+        raise ValueError("the receiver has no silence rule (silence = None): an unsent sample is never processed, "
+                         "which this certificate does not model; build it with silence = the trigger's epsilon")
+    eps = float(ctrl.silence if epsilon is None else epsilon)
+    if not (0.0 < eps < 1.0):
+        raise ValueError(f"epsilon = {epsilon!r} (the relative trigger's, dimensionless) must be in (0, 1)")
+    if problem.sensor_noise_rms != 0:
+        raise ValueError(f"sensor_noise_rms = {problem.sensor_noise_rms:g} m/s^2: this certificate is written for "
+                         f"the bound's noise-free accelerometer (0)")
+    lp = closed_loop(ctrl, problem, output)
+    n, N = lp.n, lp.N
+    d_min, d_max = problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max)
+    chain = triggered_fifo_chain(N, uniform_delay_cdf(lp.T, problem.delay_min, problem.delay_max),
+                                 int(ctrl.deadline_ticks))
+    states = list(chain.states)
+    allowed = {}                                     # (src, action) -> [(dst, k, p)]
+    for (i, a, j, k, p) in chain.transitions:
+        if not (sent_only and a):
+            allowed.setdefault((i, a), []).append((j, k, p))
+    reach, todo = {0}, [0]                           # the states reachable from the empty channel
+    while todo:
+        i = todo.pop()
+        for (src, _a), outs in allowed.items():
+            if src == i:
+                for (j, _k, _p) in outs:
+                    if j not in reach:
+                        reach.add(j)
+                        todo.append(j)
+    actions = {key: outs for key, outs in allowed.items() if key[0] in reach}
+    used = sorted(reach)
+    modes = {i: Mode(states[i].phase, states[i].unsent) for i in used}
+    dims = {i: lp.dim(modes[i]) for i in used}
+    co = _Coordinates.of(n, _scales(lp, automaton(N, d_min, d_max, silence=True), eps), error=True)
+    pas_ms, cn = _cost_unit(lp, problem, output)
+    Qs = {}
+    for i in used:
+        Q = np.zeros((dims[i], dims[i]))
+        Q[:2 * n, :2 * n] = co.plant_noise(lp.Qd, modes[i].m)
+        Qs[i] = Q
+
+    verts = sorted({lo, hi})
+    if trigger not in TRIGGERS:
+        raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
+    common = cp.Variable(nonneg=True) if trigger == "integral" else None
+    blocks = []                                      # (src, action, rs, rt, ys, [(p, dst, As, Fs)], tau)
+    for (i, a), outs in sorted(actions.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
+        tau = (common if common is not None else cp.Variable(nonneg=True)) if a else None
+        for rs in (verts if states[i].phase == 0 else [verts[-1]]):
+            for rt in verts:
+                terms, ys = [], None
+                for (j, k, p) in outs:
+                    tr = Transition.step(modes[i], a, k, N)
+                    if tr.dst != modes[j]:
+                        raise AssertionError(f"chain and receiver disagree: {tr.dst} against {modes[j]}")
+                    A, F, y, extra, _u = tick_map(lp, tr, rs, rt)
+                    if extra not in ([], ["e"]):
+                        raise ValueError(f"tick map with extra columns {extra}: not written for this certificate")
+                    A, F, y = co.change(A, True), co.change(F, False), co.change(y, False)
+                    Dz = np.concatenate([co.D(modes[i].m), np.full(len(extra), co.r)])
+                    terms.append((p, j, (A * Dz[None, :]) / co.D(modes[j].m)[:, None], F * Dz[None, :] / math.sqrt(cn)))
+                    ys = y * Dz[None, :]
+                blocks.append((i, a, rs, rt, ys, terms, tau))
+
+    def lmi(b, Pv, tau_v, d, backend):
+        i, a, _rs, _rt, ys, terms, _tau = b
+        Pi = Pv[i] - d * np.eye(dims[i])
+        if a:
+            Pe = cp.reshape(tau_v, (1, 1), order="F") if backend == "cvxpy" else np.array([[tau_v]])
+            Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [dims[i], 1], backend) - tau_v * eps ** 2 * (ys.T @ ys)
+        M = Pi
+        for p, j, As, Fs in terms:
+            M = M - p * (As.T @ Pv[j] @ As + Fs.T @ Fs)
+        return 0.5 * (M + M.T) if backend == "numpy" else M
+
+    def noise(i, outs, Pv, trace):
+        return sum(p * trace(Pv[j], Qs[j]) for (j, _k, p) in outs)
+
+    P = {i: cp.Variable((dims[i], dims[i]), symmetric=True) for i in used}
+    t = cp.Variable(N)
+    dp = cp.Parameter(nonneg=True)                   # the decrease asked for (a parameter: a retry re-solves)
+    cons = [P[i] >> dp * np.eye(dims[i]) for i in used]
+    cons += [t[states[i].phase] >= noise(i, outs, P, lambda A, B: cp.trace(A @ B)) for (i, _a), outs in actions.items()]
+    cons += [lmi(b, P, b[6], dp, "cvxpy") >> 0 for b in blocks]
+    prob = cp.Problem(cp.Minimize(cp.sum(t) / N), cons)
+    trig = ("periodic transmission" if sent_only else
+            f"the relative trigger with epsilon {eps:g}" if trigger == "relative" else
+            f"the relative trigger and the paper's integral trigger (window since the last sent sample, any h_M) "
+            f"with epsilon {eps:g}")
+    where = (f"{trig}, i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho "
+             f"path in [{lo:g}, {hi:g}]")
+    # Clarabel's point can miss the re-check by a few 1e-6 at margin 1e-5 (fast receiver over rho in [0.98, 1]:
+    # 5-8.7e-6 > delta / 2): the decrease asked for is then raised once, by RETRY_FACTOR, and solved again
+    tried, secs = [], 0.0
+    for delta in (float(margin), RETRY_FACTOR * float(margin)):
+        dp.value = delta
+        status, s_ = solve_jump_lmi(prob, solver, verbose, "triggered receiver certificate", where)
+        secs += s_
+        Pv = {i: 0.5 * (P[i].value + P[i].value.T) for i in used}
+        margins, failures = recheck([LmiCheck(f"P{i}", Pv[i], "pos") for i in used])
+        for b in blocks:
+            tau_v = float(b[6].value) if b[6] is not None else 0.0
+            if tau_v < 0:
+                failures.append((f"tau of state {b[0]}", -tau_v))
+            ev = float(np.linalg.eigvalsh(lmi(b, Pv, tau_v, delta, "numpy"))[0])
+            name = (f"state {b[0]} {states[b[0]]}, {'not sent' if b[1] else 'sent' if b[1] is False else 'tick'}, "
+                    f"rho {b[2]:g}/{b[3]:g}")
+            margins[name] = ev
+            if ev < -0.5 * delta:
+                failures.append((name, -ev))
+        tried.append(delta)
+        if not failures:
+            break
+    raise_on_failures(failures, f"triggered receiver certificate (margins tried {tried})")
+    tq = np.zeros(N)
+    for (i, _a), outs in actions.items():
+        tq[states[i].phase] = max(tq[states[i].phase], noise(i, outs, Pv, lambda A, B: float(np.sum(A * B.T))))
+    ms = (cn * tq.sum() / N + lp.noise_int) / lp.T
+    rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
+    stab = ("mean-square stable (without road input the sum over ticks of E|state|^2 is finite)"
+            if trigger == "integral" and not sent_only else "mean-square exponentially stable")
+    claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
+             f"(FIFO channel), {trig} (every sequence of sent and unsent samples it admits, unsent ones used by the "
+             f"silence rule) and every effectiveness path in [{lo:g}, {hi:g}] constant over each controller tick: "
+             f"{stab}, and the long-run RMS of {output} is at most {rms:.6g} "
+             f"({rms / pas:.4f} x passive)")
+    return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
+                               ratio=rms / pas, claim=claim, modes=len(used), transitions=len(chain.transitions),
+                               lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs, status=status,
+                               info={"delay_model": "iid_uniform", "trigger": None if sent_only else
+                                     {"kind": trigger, "epsilon": eps}, "rho_range": [lo, hi],
+                                     "margin_proven": delta / 2, "margins_tried": tried, "cost_unit": cn,
+                                     "noise_int": lp.noise_int,
+                                     "noise_per_phase": tq.tolist()})
