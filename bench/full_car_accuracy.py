@@ -6,7 +6,7 @@ ISO 8608 class B and D road at 20 m/s and an 80 mm bump at 10 m/s: RK4 and RK3 a
 peak) at the tick instants, and of the heave acceleration relative to its peak.
 Run: ``.venv/bin/python bench/full_car_accuracy.py`` (about 10 s).
 """
-import numpy as np, time
+import numpy as np
 from netsus.road import ISO8608Road, Bump
 from netsus.sim.full_car import simulate_full_car
 from netsus.vehicle.full_car import full_car

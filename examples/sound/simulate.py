@@ -13,7 +13,6 @@ import numpy as np
 from netsus.control import ControllerMatrices, DOFController
 from netsus.design import load_problem
 from netsus.faults import Sinusoid
-from netsus.metrics import weighting_sections  # noqa: F401  (Wk used via result.metrics)
 from netsus.network import IntegralTrigger, Network, RelativeTrigger, UniformDelay
 from netsus.road import ISO8608Road
 from netsus.sim import simulate

@@ -10,7 +10,6 @@ functions (its K200 replaced by BASE).
 (certificates: certify_switched(max_missed=0, bisect_rtol=RTOL (default 3.0), try_direct=False); the file written
 records "base": K200 in info because backoff_direct.certify does; the real base is BASE, also stored as "base_fast80")
 """
-import json
 import sys
 
 sys.path.insert(0, "examples/sound")

@@ -10,7 +10,6 @@
         (the K200-diverging pattern of tests/design/test_direct_rho_switching.py), 20 s from a bump
 """
 import json
-import math
 import os
 import sys
 import time

@@ -8,7 +8,6 @@ constant-delay walks with alternating rho of examples/sound/backoff_direct.py (t
 constant delay 3 ticks, rho alternating 1 / 0.2, radius 1.01224 per sample).
 """
 import itertools
-import math
 
 import numpy as np
 

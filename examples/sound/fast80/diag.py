@@ -9,7 +9,6 @@ certificate can exist); K(1): DC gain [N/(m/s^2)].
 """
 import sys
 
-import numpy as np
 
 sys.path.insert(0, "examples/sound/fast80")
 from common import alt_radius, dc_gain, fmt, problem  # noqa: E402

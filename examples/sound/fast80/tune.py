@@ -12,7 +12,6 @@
 Cost: DirectCost(problem, margin=0.999, gain_limit=...) on rho {1, 0.6, 0.2} x d {1..4} (as examples/sound/direct.py
 tune), SLSQP with restarts; the alt-radius and walk constraints are appended to the shape constraints (AltCost).
 """
-import json
 import sys
 import time
 

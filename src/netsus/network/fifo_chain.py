@@ -107,6 +107,16 @@ def _outcomes(flags, ages, F: np.ndarray, on_way, hit_value, tol: float):
             yield new, prob
 
 
+def _checked_input(N, cdf) -> tuple[int, np.ndarray]:
+    """``(N, cdf as an array)``, or a ``ValueError`` naming the bad one."""
+    if not (isinstance(N, (int, np.integer)) and N >= 1):
+        raise ValueError(f"N = {N!r} (controller ticks per sensor sample) must be an integer >= 1")
+    F = np.asarray(cdf, float).ravel()
+    if F.size == 0 or abs(F[-1] - 1.0) > 1e-12 or np.any(np.diff(F) < -1e-12) or np.any((F < 0) | (F > 1)):
+        raise ValueError("cdf must be non-decreasing, in [0, 1] and end at 1 (cdf[j] = P(delay <= j ticks))")
+    return int(N), F
+
+
 def fifo_chain(N: int, cdf, tol: float = 1e-15) -> FifoChain:
     """The chain of a FIFO channel with ``N`` controller ticks per sample and delay CDF ``cdf``
     (``cdf[j] = P(ceil(tau / T) <= j)``, ``j = 0..d_max``, ending at 1), every sample sent.
@@ -115,12 +125,7 @@ def fifo_chain(N: int, cdf, tol: float = 1e-15) -> FifoChain:
     stationary probability 0, are left out); outcomes of probability below ``tol`` are dropped (the rows
     still sum to 1 within it). ``pi`` solves ``pi P = pi``, ``sum pi = 1``.
     """
-    if not (isinstance(N, (int, np.integer)) and N >= 1):
-        raise ValueError(f"N = {N!r} (controller ticks per sensor sample) must be an integer >= 1")
-    F = np.asarray(cdf, float).ravel()
-    if F.size == 0 or abs(F[-1] - 1.0) > 1e-12 or np.any(np.diff(F) < -1e-12) or np.any((F < 0) | (F > 1)):
-        raise ValueError("cdf must be non-decreasing, in [0, 1] and end at 1 (cdf[j] = P(delay <= j ticks))")
-    N = int(N)
+    N, F = _checked_input(N, cdf)
     start = ChannelState(0, ())
     index = {start: 0}
     states, trans, todo = [start], [], [start]
@@ -211,15 +216,11 @@ def triggered_fifo_chain(N: int, cdf, deadline: int, tol: float = 1e-15) -> Trig
     last index). So each tick processes the oldest ``k`` samples, ``k`` reaching the youngest delivered or
     timed-out one. States are those reachable from an empty channel under any sequence of actions.
     """
-    if not (isinstance(N, (int, np.integer)) and N >= 1):
-        raise ValueError(f"N = {N!r} (controller ticks per sensor sample) must be an integer >= 1")
-    F = np.asarray(cdf, float).ravel()
-    if F.size == 0 or abs(F[-1] - 1.0) > 1e-12 or np.any(np.diff(F) < -1e-12) or np.any((F < 0) | (F > 1)):
-        raise ValueError("cdf must be non-decreasing, in [0, 1] and end at 1 (cdf[j] = P(delay <= j ticks))")
+    N, F = _checked_input(N, cdf)
     if isinstance(deadline, bool) or not isinstance(deadline, (int, np.integer)) or deadline < F.size - 1:
         raise ValueError(f"deadline = {deadline!r} ticks must be an integer >= the largest delay, {F.size - 1} "
                          f"ticks (a sent sample has arrived by its deadline)")
-    N, deadline = int(N), int(deadline)
+    deadline = int(deadline)
     start = TriggeredState(0, ())
     index = {start: 0}
     states, trans, todo = [start], [], [start]
