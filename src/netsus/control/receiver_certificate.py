@@ -39,7 +39,7 @@ Certificate: matrices ``P_s > 0`` per mode (or per tick phase), ``tau >= 0`` per
 transition and, for every transition ``s -> s'`` and every vertex of ``(rho at the sample, rho over
 the tick)``::
 
-    Pi - tau eps^2 y'y - F'F - A' P_s' A  >=  0,     Pi = diag(P_s - delta I, tau [e], gamma [sensor noise])
+    Pi - tau eps^2 y'y - F'F - A' P_s' A  >=  0,     Pi = diag(P_s - delta I, tau - delta [e], gamma - delta [noise])
 
 i.e. ``V_s'(xi') - V_s(xi) <= -|F zeta|^2 - delta |xi|^2`` for every admissible ``e``. The matrix is
 concave in ``(A, F, y)`` (``P_s' >= 0``), and ``A``, ``F``, ``y`` are affine in each of the two rho's
@@ -574,7 +574,9 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         ds, ne = lp.dim(tr.src), len(extra)
         Pi = decay * Ps - delta * np.eye(ds)
         if ne:
-            diag = [tau if name == "e" else g for name in extra]
+            # the extra columns carry the margin too: the re-check's slack (delta / 2) then leaves their
+            # multipliers at most tau and gamma, which the sector and the noise bound need
+            diag = [(tau if name == "e" else g) - delta for name in extra]
             Pe = cp.diag(cp.hstack(diag)) if backend == "cvxpy" else np.diag(diag)
             Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [ds, ne], backend)
         if tr.new:

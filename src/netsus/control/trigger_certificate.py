@@ -16,7 +16,7 @@ every action ``a`` of the trigger at ``s`` (send, or not and then with an error 
 vertex of ``(rho at the sample, rho over the tick)``::
 
     Pi - tau eps^2 y'y - sum over outcomes s -> s' of  p (A' P_s' A + F' F)  >=  0,
-    Pi = diag(P_s - delta I, tau [e]),    tau >= 0 (only for the action "not sent")
+    Pi = diag(P_s - delta I, tau - delta [e]),    tau >= 0 (only for the action "not sent")
     t_q >= sum over outcomes p tr(P_s' Q)                     (every s at phase q and every a)
 
 (``A``, ``F``, ``y`` of :func:`netsus.control.receiver_certificate.tick_map`, multi-affine in the two rho's,
@@ -67,6 +67,10 @@ TRIGGERS = ("relative", "integral")
 
 #: the factor by which the decrease asked for is raised, once, when the solver's point fails the re-check
 RETRY_FACTOR = 3.0
+#: the share of the decrease asked for (``margin``) that the re-check must prove: ``lambda_min >= -(1 - KEEP)
+#: margin`` in every inequality, which proves each with the decrease ``margin + lambda_min >= KEEP margin`` in
+#: the state and a multiplier of ``e^2`` at most ``tau`` (``info["margin_proven"]``)
+KEEP = 0.1
 
 
 def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output: str = "wk", rho_range=(0.2, 1.0),
@@ -78,8 +82,9 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     (``silence`` set); ``problem``: its :class:`netsus.bound.BoundProblem` (noise-free accelerometer);
     ``epsilon`` [dimensionless, in (0, 1)]: the trigger's (default the receiver's ``silence``; the relative
     trigger's ``epsilon2`` is its square); ``rho_range`` the effectiveness interval; ``margin`` the decrease
-    asked per tick (scaled coordinates; the re-check proves half of it; raised once by ``RETRY_FACTOR`` when the
-    solver's point fails the re-check, ``info["margins_tried"]``); ``sent_only``: only the action "send"
+    asked per tick (scaled coordinates; the re-check proves at least ``KEEP`` of it, ``info["margin_proven"]``;
+    raised once by ``RETRY_FACTOR`` when the solver's point fails the re-check, ``info["margins_tried"]``);
+    ``sent_only``: only the action "send"
     (periodic transmission, for comparison). Returns a :class:`ReceiverCertificate` (``info["delay_model"] =
     "iid_uniform"``, ``info["trigger"]``). Raises ``ValueError`` for bad input and the
     :class:`netsus.design.errors.DesignError` family when the solve or the numpy re-check fails.
@@ -162,7 +167,9 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         i, a, _rs, _rt, ys, terms, _tau = b
         Pi = Pv[i] - d * np.eye(dims[i])
         if a:
-            Pe = cp.reshape(tau_v, (1, 1), order="F") if backend == "cvxpy" else np.array([[tau_v]])
+            # the e block carries the margin too, so the re-check's slack cannot enlarge the multiplier of e^2
+            # beyond tau (which would break the sector / IQC step of the proof)
+            Pe = (cp.reshape(tau_v, (1, 1), order="F") if backend == "cvxpy" else np.array([[tau_v]])) - d
             Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [dims[i], 1], backend) - tau_v * eps ** 2 * (ys.T @ ys)
         M = Pi
         for p, j, As, Fs in terms:
@@ -186,7 +193,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     where = (f"{trig}, i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho "
              f"path in [{lo:g}, {hi:g}]")
     # Clarabel's point can miss the re-check by a few 1e-6 at margin 1e-5 (fast receiver over rho in [0.98, 1]:
-    # 5-8.7e-6 > delta / 2): the decrease asked for is then raised once, by RETRY_FACTOR, and solved again
+    # 5-8.7e-6): the decrease asked for is then raised once, by RETRY_FACTOR, and solved again
     tried, secs = [], 0.0
     for delta in (float(margin), RETRY_FACTOR * float(margin)):
         dp.value = delta
@@ -198,11 +205,13 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
             tau_v = float(b[6].value) if b[6] is not None else 0.0
             if tau_v < 0:
                 failures.append((f"tau of state {b[0]}", -tau_v))
-            ev = float(np.linalg.eigvalsh(lmi(b, Pv, tau_v, delta, "numpy"))[0])
+            M = lmi(b, Pv, tau_v, delta, "numpy")
+            # eigvalsh is backward stable: the true lambda_min is within c n eps |M| of the computed one
+            ev = float(np.linalg.eigvalsh(M)[0]) - 16 * M.shape[0] * np.finfo(float).eps * float(np.linalg.norm(M, 2))
             name = (f"state {b[0]} {states[b[0]]}, {'not sent' if b[1] else 'sent' if b[1] is False else 'tick'}, "
                     f"rho {b[2]:g}/{b[3]:g}")
             margins[name] = ev
-            if ev < -0.5 * delta:
+            if delta + ev < KEEP * delta:
                 failures.append((name, -ev))
         tried.append(delta)
         if not failures:
@@ -213,6 +222,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         tq[states[i].phase] = max(tq[states[i].phase], noise(i, outs, Pv, lambda A, B: float(np.sum(A * B.T))))
     ms = (cn * tq.sum() / N + lp.noise_int) / lp.T
     rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
+    proven_margin = delta + min(v for k, v in margins.items() if k.startswith("state"))
     stab = ("mean-square stable (without road input the sum over ticks of E|state|^2 is finite)"
             if trigger == "integral" and not sent_only else "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
@@ -225,6 +235,5 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs, status=status,
                                info={"delay_model": "iid_uniform", "trigger": None if sent_only else
                                      {"kind": trigger, "epsilon": eps}, "rho_range": [lo, hi],
-                                     "margin_proven": delta / 2, "margins_tried": tried, "cost_unit": cn,
-                                     "noise_int": lp.noise_int,
-                                     "noise_per_phase": tq.tolist()})
+                                     "margin_proven": proven_margin, "margins_tried": tried, "cost_unit": cn,
+                                     "noise_int": lp.noise_int, "noise_per_phase": tq.tolist()})
