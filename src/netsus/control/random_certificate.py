@@ -284,4 +284,5 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
             "passive_rms": worst.passive_rms, "never_worse_than_passive": worst.ratio <= 1.0, "claim": claim,
             "seconds": time.perf_counter() - t0,
             "pieces": [{"rho_range": c.info["rho_range"], "ratio": c.ratio, "status": c.status,
-                        "solve_s": c.solve_s, "min_margin": c.min_margin} for c in certs]}
+                        "solve_s": c.solve_s, "min_margin": c.min_margin,
+                        "margins_tried": c.info.get("margins_tried", [margin])} for c in certs]}

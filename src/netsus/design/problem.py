@@ -312,8 +312,9 @@ class SoundOptions:
         unsent samples the trigger admits and every constant rho (``trigger_proof_pieces`` equal pieces;
         ``netsus.control.trigger_certificate``; "integral" is the paper's windowed trigger and covers the
         relative one too). Absent (default): skipped; the triggers are then validated by simulation only
-    trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; about 2 min
-        per piece on the fast network, 8 min on the paper network)
+    trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; 3-6 min per
+        piece on the fast network; on the paper network one rho alone takes 10 min and a piece of width 0.05
+        did not finish in 30 min, so it is not practical there)
     """
 
     route: str = "lqg"
