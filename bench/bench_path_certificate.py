@@ -15,27 +15,11 @@ Reports the seconds of each, their ratio and the difference of the two Wk figure
 """
 from __future__ import annotations
 
-import os
+import argparse
+import json
+import math
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse  # noqa: E402
-import json  # noqa: E402
-import math  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _best(fn, repeat: int):
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+from _timing import ROOT, best_of as _best  # one BLAS thread, set before numpy loads
 
 
 def run(net: str = "fast", repeat: int = 2) -> dict:
