@@ -76,7 +76,8 @@ KEEP = 0.1
 def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output: str = "wk", rho_range=(0.2, 1.0),
                              margin: float = 1e-5, sent_only: bool = False, trigger: str = "integral",
                              solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
-    """Prove the bound of the module docstring for ``ctrl`` behind the relative trigger with ``epsilon``.
+    """Prove the bound of the module docstring for ``ctrl`` behind ``trigger`` (relative or integral) with
+    ``epsilon``.
 
     ``ctrl``: a stationary-gain :class:`netsus.control.timestamped.TimeStampedLQG` with the silence rule
     (``silence`` set); ``problem``: its :class:`netsus.bound.BoundProblem` (noise-free accelerometer);
@@ -106,6 +107,8 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     eps = float(ctrl.silence if epsilon is None else epsilon)
     if not (0.0 < eps < 1.0):
         raise ValueError(f"epsilon = {epsilon!r} (the relative trigger's, dimensionless) must be in (0, 1)")
+    if trigger not in TRIGGERS:
+        raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
     if problem.sensor_noise_rms != 0:
         raise ValueError(f"sensor_noise_rms = {problem.sensor_noise_rms:g} m/s^2: this certificate is written for "
                          f"the bound's noise-free accelerometer (0)")
@@ -119,15 +122,15 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     for (i, a, j, k, p) in chain.transitions:
         if not (sent_only and a):
             allowed.setdefault((i, a), []).append((j, k, p))
+    succ = {}                                        # src -> its successors under the allowed actions
+    for (i, _a), outs in allowed.items():
+        succ.setdefault(i, set()).update(j for (j, _k, _p) in outs)
     reach, todo = {0}, [0]                           # the states reachable from the empty channel
     while todo:
-        i = todo.pop()
-        for (src, _a), outs in allowed.items():
-            if src == i:
-                for (j, _k, _p) in outs:
-                    if j not in reach:
-                        reach.add(j)
-                        todo.append(j)
+        for j in succ.get(todo.pop(), ()):
+            if j not in reach:
+                reach.add(j)
+                todo.append(j)
     actions = {key: outs for key, outs in allowed.items() if key[0] in reach}
     used = sorted(reach)
     modes = {i: Mode(states[i].phase, states[i].unsent) for i in used}
@@ -141,8 +144,6 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         Qs[i] = Q
 
     verts = sorted({lo, hi})
-    if trigger not in TRIGGERS:
-        raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
     common = cp.Variable(nonneg=True) if trigger == "integral" else None
     blocks = []                                      # (src, action, rs, rt, ys, [(p, dst, As, Fs)], tau)
     for (i, a), outs in sorted(actions.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
