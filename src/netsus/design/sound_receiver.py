@@ -148,6 +148,7 @@ def receiver_design(problem: DesignProblem):
     delays) and what :func:`certify_receiver_pieces` raises when the proof fails.
     """
     from ..bound.core import random_delay_solution
+    from ..control.random_certificate import certify_receiver_random_pieces
     from ..control.random_delay import receiver_mean_squares
     from ..control.receiver_certificate import certify_receiver_pieces
     from ..control.timestamped import TimeStampedLQG, constant_delay_check
@@ -206,14 +207,10 @@ def receiver_design(problem: DesignProblem):
         raise InfeasibleError(f"sound receiver route: the certificate is not proven ({cert.status})")
     random_cert = None
     if opts.random_delay_pieces:
-        from ..control.random_certificate import certify_receiver_random_pieces
-
         random_cert = certify_receiver_random_pieces(periodic, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
                                                      pieces=opts.random_delay_pieces)
     trigger_cert = None
     if opts.trigger_proof:
-        from ..control.random_certificate import certify_receiver_random_pieces
-
         # the receiver as built (with its silence rule), behind the trigger with epsilon = silence
         trigger_cert = certify_receiver_random_pieces(ctrl, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
                                                       pieces=opts.trigger_proof_pieces,
