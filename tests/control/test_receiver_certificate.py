@@ -125,17 +125,23 @@ def test_constant_delay_bound_is_the_exact_mean_square(coordinates):
     assert ms == pytest.approx(cert.ms_bound, rel=0.05)
 
 
-def test_interval_certificate_bounds_every_simulated_pattern():
+@pytest.mark.parametrize("lyapunov", ["phase", "path"])
+def test_interval_certificate_bounds_every_simulated_pattern(lyapunov):
     # the one delay interval Clarabel is known to solve (docs/bound.md, section 9): if it does, the
     # guaranteed mean square must hold for random, always-late and always-early deliveries and cover
-    # both constant delays
+    # both constant delays; with one matrix per transition ("path") too, whose LMIs pair every tick
+    # with each tick that can come before it
     design = dataclasses.replace(SMALL, budget_travel=0.994, budget_tyre=0.9975)
     ctrl = TimeStampedLQG.from_bound(design, gain="stationary", filter_effectiveness=0.8)
     try:
-        cert = rc.certify_receiver(ctrl, SMALL, output="wk", rho_range=(1.0, 1.0))
+        cert = rc.certify_receiver(ctrl, SMALL, output="wk", rho_range=(1.0, 1.0), lyapunov=lyapunov)
     except DesignError as err:                      # the solver's known fragility, not a wrong bound
         pytest.xfail(f"Clarabel did not solve the interval LMI here: {err}")
     assert cert.proven and cert.transitions == 6
+    if lyapunov == "path":                          # one LMI per (tick before, tick) pair
+        _modes, _trans = rc.automaton(4, 2, 3, False)
+        pairs = sum(1 for a in _trans for b in _trans if a.dst == b.src)
+        assert cert.lmis == pairs and len(cert.lyapunov_matrices) == len(_trans)
     lp = rc.closed_loop(ctrl, SMALL, "wk")
     modes, trans = rc.automaton(lp.N, 2, 3, False)
     # always early / always late: the constant delays, exact
@@ -296,6 +302,10 @@ def test_bad_input_is_refused():
         rc.certify_receiver(ctrl, SMALL, margin=0.5)
     with pytest.raises(ValueError, match="lyapunov"):
         rc.certify_receiver(ctrl, SMALL, lyapunov="common")
+    with pytest.raises(ValueError, match="path"):
+        rc.certify_receiver(ctrl, SMALL, lyapunov="path", near=({}, 1.5))
+    with pytest.raises(ValueError, match="couple"):
+        rc.certify_receiver_pieces(ctrl, SMALL, pieces=2, couple=1.5, lyapunov="path")
     with pytest.raises(ValueError, match="coordinates"):
         rc.certify_receiver(ctrl, SMALL, coordinates="polar")
     with pytest.raises(ValueError, match="output"):

@@ -173,7 +173,8 @@ def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, poli
 
     At each tick the adversary picks one of the FIFO-admissible deliveries of the receiver's automaton:
     ``"greedy"`` the one maximising ``|F z|^2 + xi' P_dst xi`` (one-step lookahead with the quadratic value
-    ``lyapunov[mode] = P``, e.g. :attr:`ReceiverCertificate.lyapunov_matrices` of the certificate it tests),
+    ``lyapunov[mode] = P`` or, for ``lyapunov = "path"`` certificates, ``lyapunov[transition] = P``, e.g.
+    :attr:`ReceiverCertificate.lyapunov_matrices` of the certificate it tests),
     ``"latest"`` as few samples as possible (the longest delays), ``"random"`` uniformly. Returns
     ``{"policy", "ratio" (RMS of output over passive), "ms", "ticks"}``, a lower-bound *estimate* of the worst
     case over state-dependent patterns (sampling error about 1 % at 200,000 ticks). Randomness through ``seed``.
@@ -189,17 +190,21 @@ def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, poli
     ctx = _setup(ctrl, problem, output, rho)
     lp = ctx.lp
     modes, trans = automaton(lp.N, ctx.d_min, ctx.d_max, silence=False)
+    def after(tr):                                     # the matrix V uses after tr: per transition or per mode
+        P = lyapunov.get(tr, lyapunov.get(tr.dst))
+        return P if P is not None and P.shape == (lp.dim(tr.dst),) * 2 else None
+
     if policy == "greedy":
-        missing = [md for md in modes if md not in lyapunov or lyapunov[md].shape != (lp.dim(md),) * 2]
+        missing = [tr for tr in trans if after(tr) is None]
         if missing:
-            raise ValueError(f"lyapunov: no matrix of the right size for {len(missing)} of the {len(modes)} modes "
+            raise ValueError(f"lyapunov: no matrix of the right size after {len(missing)} of the {len(trans)} ticks "
                              f"(e.g. {missing[0]}); give the lyapunov_matrices of a certificate of this receiver")
     values: dict = {}                                  # transition -> A' P_dst A + F' F (greedy)
 
     def value(tr):
         if tr not in values:
             A, F, _y, _extra, _u = tick_map(lp, tr, float(rho), float(rho))
-            values[tr] = A.T @ lyapunov[tr.dst] @ A + F.T @ F
+            values[tr] = A.T @ after(tr) @ A + F.T @ F
         return values[tr]
 
     def choose(rng, opts, xi):

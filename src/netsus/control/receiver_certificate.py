@@ -35,7 +35,9 @@ tick). One tick maps ``xi_n`` to ``xi_(n+1) = A xi_n + [v_n; 0]`` (``v_n ~ N(0, 
 ``E int z^2 dt = |F zeta|^2 + n_z`` over the tick (:func:`netsus.bound.model.discretise`:
 ``M = F' F`` on ``[xbar_n; rho u_n]``).
 
-Certificate: matrices ``P_s > 0`` per mode (or per tick phase), ``tau >= 0`` per unsent-sample
+Certificate: matrices ``P_s > 0`` per mode (or per tick phase; or, ``lyapunov = "path"``, per transition:
+``V`` then uses the matrix of the tick just taken, and each block below pairs a tick with each tick that
+can come before it, whose matrix plays ``P_s``), ``tau >= 0`` per unsent-sample
 transition and, for every transition ``s -> s'`` and every vertex of ``(rho at the sample, rho over
 the tick)``::
 
@@ -84,7 +86,7 @@ import numpy as np
 
 __all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
            "certify_receiver_pieces", "slow_fault", "path_bound",
-           "simulate_switched", "noise_factor", "tick_map", "by_source"]
+           "simulate_switched", "noise_factor", "tick_map", "by_source", "mode_of"]
 
 
 @dataclass(frozen=True)
@@ -116,6 +118,16 @@ class Transition:
         ``k`` samples in flight are processed (``N`` ticks per sample)."""
         slots = src.flags if new is None else (new,) + src.flags
         return cls(src, Mode((src.phase + 1) % N, slots[:len(slots) - k]), new, k)
+
+
+def mode_of(key) -> Mode:
+    """The mode a Lyapunov matrix lives in: the mode itself, a transition's destination (``lyapunov =
+    "path"``), or ``("start", mode)`` for a mode no transition enters."""
+    if isinstance(key, Mode):
+        return key
+    if isinstance(key, Transition):
+        return key.dst
+    return key[1]
 
 
 def automaton(N: int, d_min: int, d_max: int, silence: bool) -> tuple[list[Mode], list[Transition]]:
@@ -402,11 +414,11 @@ def _decay(blocks, Pv: dict, lp: _Loop) -> float:
 
     lam = 0.0
     for b in blocks:
-        tr, As = b[0], b[3]
+        tr, As, ks, kd = b[0], b[3], b[8], b[9]
         ds = lp.dim(tr.src)
         X = As[:, :ds]
-        M = X.T @ Pv[tr.dst] @ X
-        lam = max(lam, float(sla.eigh(0.5 * (M + M.T), Pv[tr.src], eigvals_only=True)[-1]))
+        M = X.T @ Pv[kd] @ X
+        lam = max(lam, float(sla.eigh(0.5 * (M + M.T), Pv[ks], eigvals_only=True)[-1]))
     return lam
 
 
@@ -463,7 +475,7 @@ def _cost_unit(lp: _Loop, problem, output: str) -> tuple[float, float]:
 
 
 #: how the Lyapunov matrices depend on the mode
-LYAPUNOV = ("phase", "mode")
+LYAPUNOV = ("phase", "mode", "path")
 #: Clarabel's settings for the certificate: the bound stops at 1e-7 relative (the re-check, not the
 #: solver's tolerance, is what proves the LMIs)
 CLARABEL_SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "tol_ktratio": 1e-6,
@@ -488,7 +500,10 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ``V' <= V - cost - margin |xi|^2`` the LMIs ask for (scaled coordinates, V in units of the
     passive cost per tick; the re-check proves half of it, absorbing the solver's round-off); ``lyapunov``: ``"phase"`` one matrix per tick phase (a mode with fewer samples
     in flight uses its leading block: fewer variables, the solve is far cheaper) or ``"mode"`` one per
-    mode (less conservative); ``coordinates``: ``"error"`` (default: ``[xhat; xbar - xhat; r]``, the
+    mode (less conservative) or ``"path"`` one per transition, the matrix chosen by the tick just taken
+    (a path-dependent Lyapunov function of memory one: Lee & Dullerud, Automatica 42(2), 2006; it holds
+    ``"mode"`` as the case of equal matrices, so its bound is never above that one, at about twice the
+    LMIs; not with ``near``); ``coordinates``: ``"error"`` (default: ``[xhat; xbar - xhat; r]``, the
     same LMIs after a change of coordinates, nearer block-triangular, since at ``rho = rho_f`` the error
     does not depend on the estimate, :mod:`netsus.control.separation`; in these Clarabel solves the
     paper network at rho = 1) or ``"estimate"`` (the module's ``xi``, where it does not); ``decay``
@@ -548,7 +563,19 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
 
     if lyapunov not in LYAPUNOV:
         raise ValueError(f"lyapunov = {lyapunov!r} is not allowed; use one of {LYAPUNOV}")
-    if lyapunov == "mode":
+    if lyapunov == "path" and near is not None:
+        raise ValueError("near (coupled pieces) needs lyapunov = 'phase' or 'mode': the path-dependent "
+                         "matrices belong to transitions, not to modes")
+    # keys: which matrix V uses in a mode; src_keys(tr) the ones it may use where tr starts, dst_key(tr)
+    # the one it uses after tr; mode_of(key) the mode a key's matrix lives in
+    if lyapunov == "path":
+        into = {md: [] for md in modes}
+        for tr in trans:
+            into[tr.dst].append(tr)
+        keys = list(trans) + [("start", md) for md in modes if not into[md]]
+        P = {k: cp.Variable((lp.dim(mode_of(k)), lp.dim(mode_of(k))), symmetric=True) for k in keys}
+        base = keys
+    elif lyapunov == "mode":
         P = {md: cp.Variable((lp.dim(md), lp.dim(md)), symmetric=True) for md in modes}
         base = list(modes)
     else:
@@ -558,6 +585,15 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         Pq = {q: cp.Variable((d, d), symmetric=True) for q, d in big.items()}
         P = {md: Pq[md.phase][:lp.dim(md), :lp.dim(md)] for md in modes}
         base = [max((md for md in modes if md.phase == q), key=lp.dim) for q in sorted(big)]
+    path = lyapunov == "path"
+    if not path:
+        keys = list(modes)
+
+    def src_keys(tr):
+        return (into[tr.src] or [("start", tr.src)]) if path else [tr.src]
+
+    def dst_key(tr):
+        return tr if path else tr.dst
     t = cp.Variable(lp.N)
     gam = cp.Variable(nonneg=True) if lp.R > 0 else None
     cons, blocks, lmis = [], [], []
@@ -566,11 +602,13 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     Qs = {}                                             # the plant noise in each mode's scaled coordinates
     for md in modes:
         Qs[md] = co.plant_noise(lp.Qd, md.m)
-        cons.append(t[md.phase] >= cp.trace(P[md][:2 * n, :2 * n] @ Qs[md]))
+    for k in keys:                                      # the noise enters V in the mode after the tick
+        md = mode_of(k)
+        cons.append(t[md.phase] >= cp.trace(P[k][:2 * n, :2 * n] @ Qs[md]))
 
     def block(b, Ps, Pd, tau, g, backend):
         """``Pi - tau eps^2 y'y - F'F - A' P_s' A`` (module docstring) for CVXPY or numpy values."""
-        tr, _rs, _rt, As, Fs, ys, extra, _tau = b
+        tr, As, Fs, ys, extra = b[0], b[3], b[4], b[5], b[6]
         ds, ne = lp.dim(tr.src), len(extra)
         Pi = decay * Ps - delta * np.eye(ds)
         if ne:
@@ -598,11 +636,12 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                 As = (A * Dz[None, :]) / Dd[:, None]
                 Fs = F * Dz[None, :] / math.sqrt(cn)
                 ys = y * Dz[None, :]
-                blocks.append((tr, rs, rt, As, Fs, ys, extra, tau))
-                M = block(blocks[-1], P[tr.src], P[tr.dst], tau, gam, "cvxpy")
-                lmis.append(0.5 * (M + M.T))
+                for ks in src_keys(tr):
+                    blocks.append((tr, rs, rt, As, Fs, ys, extra, tau, ks, dst_key(tr)))
+                    M = block(blocks[-1], P[ks], P[dst_key(tr)], tau, gam, "cvxpy")
+                    lmis.append(0.5 * (M + M.T))
     for md in base:
-        cons.append(P[md] >> delta * np.eye(lp.dim(md)))
+        cons.append(P[md] >> delta * np.eye(lp.dim(mode_of(md))))
         if near is not None:
             if md not in near[0] or near[0][md].shape != (lp.dim(md), lp.dim(md)):
                 raise ValueError(f"near: the reference has no matrix of size {lp.dim(md)} for mode {md} "
@@ -631,12 +670,12 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     def check():
         """The numpy re-check: ``P_s > 0`` and ``lambda_min(M) >= -margin / 2`` for every block, which
         proves ``V' <= V - cost - (margin / 2) |xi|^2`` (the solver's round-off absorbed by the margin)."""
-        Pv = {md: 0.5 * (P[md].value + P[md].value.T) for md in modes}
+        Pv = {k: 0.5 * (P[k].value + P[k].value.T) for k in keys}
         gv = float(gam.value) if gam is not None else 0.0
-        margins, failures = recheck([LmiCheck(f"P{md}", Pv[md], "pos") for md in modes])
+        margins, failures = recheck([LmiCheck(f"P{k}", Pv[k], "pos") for k in keys])
         for bi, b in enumerate(blocks):
             tr, rs, rt, tau = b[0], b[1], b[2], b[7]
-            M = block(b, Pv[tr.src], Pv[tr.dst], float(tau.value) if tau is not None else 0.0, gv, "numpy")
+            M = block(b, Pv[b[8]], Pv[b[9]], float(tau.value) if tau is not None else 0.0, gv, "numpy")
             ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
             name = f"tick {bi} ({tr.src} -> {tr.dst}, rho {rs:g}/{rt:g})"
             margins[name] = ev
@@ -656,8 +695,9 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     raise_on_failures(failures, "receiver certificate")
     lam_proven = _decay(blocks, Pv, lp) if eps == 0 else None
     tq = np.zeros(lp.N)
-    for md in modes:
-        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[md][:2 * n, :2 * n] @ Qs[md])))
+    for k in keys:
+        md = mode_of(k)
+        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[k][:2 * n, :2 * n] @ Qs[md])))
     ms = cn * (tq.sum() / lp.N + gv * Rs / lp.N) / ctrl.T + lp.noise_int / ctrl.T
     pas = math.sqrt(pas_ms)
     rms = math.sqrt(ms)
@@ -675,7 +715,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                                                     "silence": ctrl.silence, "decay_per_tick": lam_proven,
                                                     "noise_per_phase": tq.tolist(), "sensor_noise_term": gv * Rs,
                                                     "cost_unit": cn, "noise_int": lp.noise_int},
-                               lyapunov_matrices={md: S(md).T @ Pv[md] @ S(md) for md in modes})
+                               lyapunov_matrices={k: S(mode_of(k)).T @ Pv[k] @ S(mode_of(k)) for k in keys})
 
 
 def slow_fault(certs, cores, overlap: float, T: float, rate: float | None = None) -> dict:
@@ -868,6 +908,9 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
                          "analysis has no decrease for the relative trigger")
     if couple is not None and not (isinstance(couple, (int, float)) and not isinstance(couple, bool) and couple >= 1.0):
         raise ValueError(f"couple = {couple!r} (the factor between neighbouring pieces' Lyapunov matrices) must be >= 1")
+    if couple is not None and kwargs.get("lyapunov") == "path":
+        raise ValueError("couple needs lyapunov = 'phase' or 'mode': the path-dependent matrices belong to "
+                         "transitions, not to modes")
     decays = tuple(decay) if isinstance(decay, (tuple, list)) else (decay,)
     if not decays:
         raise ValueError("decay: give a number in (0, 1] or a non-empty sequence of them")

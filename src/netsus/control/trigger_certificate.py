@@ -45,6 +45,11 @@ Two triggers (``trigger``):
   without noise (mean-square stability). It covers the relative trigger too (each sample's sector implies
   every run's), with any forced transmission (a sent sample is always an admissible action) and any ``h_M``.
 
+Either proof at ``epsilon`` also covers the same trigger with any smaller epsilon: its unsent samples keep
+the smaller sector, hence the larger one (``tests/control/test_trigger_certificate.py`` checks the integral
+trigger's runs in a simulation). So a receiver proven behind the paper's trigger at epsilon 0.316 is proven
+behind the integral trigger at epsilon 0.1 too, with the same bound.
+
 Not covered: the dynamic trigger (its internal variable lets a run's sum go positive), loss, a channel that
 drops stale packets, and the start-up before the first sample arrives (the receiver has no reference value
 then; it does not change the long-run figure or stability).
