@@ -1,8 +1,8 @@
 """Try to certify the time-stamped receiver with fixed gains (netsus.control.receiver_certificate).
 
-python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter-effectiveness RHO_F]
+python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--rho-max R1] [--filter-effectiveness RHO_F]
                                              [--budget-travel X] [--budget-tyre X] [--silence EPS]
-                                             [--lyapunov phase|mode] [--output wk|travel|tyre|acc|force]
+                                             [--lyapunov phase|mode|path] [--output wk|travel|tyre|acc|force]
                                              [--coordinates error|estimate] [--force-scale F0]
                                              [--force-noise FE] [--filter-sensor-noise SN] [--margin M]
                                              [--pieces K [--overlap ETA] [--decay LAM] [--couple MU]
@@ -10,7 +10,7 @@ python examples/bound/receiver_certificate.py BOUND.toml [--rho-min R] [--filter
 
 Builds ``TimeStampedLQG.from_bound(..., gain="stationary")`` (the design budgets given here replace the
 problem's for the controller only) and runs ``certify_receiver`` over the problem's delay interval,
-rho in [R, 1] (default R = 1) and, with ``--silence``, the relative trigger with that epsilon. Prints
+rho in [R, R1] (default R = R1 = 1) and, with ``--silence``, the relative trigger with that epsilon. Prints
 JSON: the certificate (guaranteed RMS of the output over passive, for every FIFO delivery pattern) or
 the solver's error, the exact constant-delay loops for comparison and, without ``--silence``, the
 separation certificate at rho = rho_f (netsus.control.separation: exact, no LMI; a bound from the LMI
@@ -18,7 +18,7 @@ is never below its worst case). Clarabel is fragile on these LMIs beyond a const
 default error coordinates it solves the fast and the paper network at rho = 1 for the bound's own
 receiver, and fails for a filter at rho_f = 0.8 (rightly: that receiver is unstable at a constant 15 ms
 delay and rho = 1). ``--force-scale F0`` [N] builds the robust variant (TimeStampedLQG.from_bound);
-``--pieces K`` proves rho in [R, 1] in K equal pieces (certify_receiver_pieces: every constant rho,
+``--pieces K`` proves rho in [R, R1] in K equal pieces (certify_receiver_pieces: every constant rho,
 not a rho that moves from piece to piece; docs/bound.md, section 10). ``--overlap ETA`` widens each
 piece by ETA on both sides and adds the slow-fault dwell-time certificate (key ``slow_fault``: the
 largest rate of change of rho, 1/s, for which a path crossing pieces is proven exponentially stable;
@@ -40,6 +40,7 @@ from netsus.design.errors import DesignError
 ap = argparse.ArgumentParser()
 ap.add_argument("problem")
 ap.add_argument("--rho-min", type=float, default=1.0)
+ap.add_argument("--rho-max", type=float, default=1.0)
 ap.add_argument("--filter-effectiveness", type=float, default=1.0)
 ap.add_argument("--budget-travel", type=float, default=None)
 ap.add_argument("--budget-tyre", type=float, default=None)
@@ -82,7 +83,7 @@ out = {"controller": {"filter_effectiveness": a.filter_effectiveness, "silence":
                       "filter_sensor_noise_m_s2": a.filter_sensor_noise,
                       "design_budgets": {"travel": design.budget_travel, "tyre_load": design.budget_tyre}}}
 try:
-    out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, 1.0),
+    out["certificate"] = certify_receiver_pieces(ctrl, bp, output=a.output, rho_range=(a.rho_min, a.rho_max),
                                                  pieces=a.pieces, lyapunov=a.lyapunov,
                                                  coordinates=a.coordinates, margin=a.margin, overlap=a.overlap, rate=a.rate,
                                                  couple=a.couple, decay=decays).to_dict()

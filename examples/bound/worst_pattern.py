@@ -1,7 +1,8 @@
 """The worst periodic FIFO delay pattern found for a designed receiver (netsus.control.delay_patterns).
 
 python examples/bound/worst_pattern.py PROBLEM.toml RECEIVER.json [--rho 1 0.2] [--random 200] [--seed 0]
-                                       [--adversary LO HI] [--ticks 200000] [--out FILE.json]
+                                       [--adversary LO HI [--lyapunov phase|mode|path]] [--ticks 200000]
+                                       [--out FILE.json]
 
 PROBLEM.toml the receiver route's design problem (examples/sound/*_problem_receiver.toml), RECEIVER.json its
 certificate. For each rho: the exact Wk RMS over passive at every constant delay, at every pattern of
@@ -12,6 +13,8 @@ certificate's upper bound over every pattern. --adversary LO HI also proves the 
 the piece [LO, HI] (netsus.control.receiver_certificate.certify_receiver, minutes) and simulates --ticks
 ticks at rho = HI against three delay adversaries that see the state: greedy on that certificate's Lyapunov
 function, always the latest delivery, random deliveries (netsus.control.delay_patterns.adversary_ratio).
+--lyapunov: the certificate's Lyapunov matrices per tick phase (default, the design's), per mode or per
+transition.
 """
 import argparse
 import dataclasses
@@ -33,6 +36,7 @@ ap.add_argument("--random", type=int, default=200)
 ap.add_argument("--seed", type=int, default=0)
 ap.add_argument("--adversary", type=float, nargs=2, default=None, metavar=("LO", "HI"))
 ap.add_argument("--ticks", type=int, default=200_000)
+ap.add_argument("--lyapunov", default="phase", help="phase (default), mode or path (the certificate's matrices)")
 ap.add_argument("--out", default=None)
 a = ap.parse_args()
 try:
@@ -45,8 +49,9 @@ try:
     if a.adversary:
         lo, hi = a.adversary
         periodic = dataclasses.replace(ctrl, silence=None, K_silence=None)
-        cert = certify_receiver(periodic, bp, "wk", rho_range=(lo, hi))
-        out["adversary"] = {"piece": [lo, hi], "certificate_ratio": cert.ratio,
+        cert = certify_receiver(periodic, bp, "wk", rho_range=(lo, hi), lyapunov=a.lyapunov)
+        out["adversary"] = {"piece": [lo, hi], "lyapunov": a.lyapunov, "certificate_ratio": cert.ratio,
+                            "solve_s": cert.solve_s, "lmis": cert.lmis,
                             "runs": [adversary_ratio(ctrl, bp, cert.lyapunov_matrices, hi, policy=pol, ticks=a.ticks,
                                                      seed=a.seed) for pol in ("greedy", "latest", "random")]}
 except (ValueError, DesignError) as err:
