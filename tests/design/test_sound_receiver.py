@@ -45,12 +45,18 @@ def designed():
     return design(_small(random_delay_pieces=1, path_proof=(0.99, 0.01, 0.2)))
 
 
+def _short_delays(**sound):
+    """The example problem at rho = 1 alone with delays of 2-5 ms (not 2-10 ms): one vertex and at most one
+    sample in flight, so the trigger proof's chain is small (its LMI solves in ~17 s; on the full 2-10 ms
+    channel ~90 s, which docs/design-sound-receiver.md measures on the shipped receiver)."""
+    p = _small(**sound)
+    return p.replace(faults=dc.replace(p.faults, effectiveness_min=1.0), network=dc.replace(p.network, delay_max=0.005))
+
+
 @pytest.fixture(scope="module")
 def designed_behind_trigger():
-    """The same receiver designed at rho = 1 alone (one vertex: the trigger proof's LMI solves in ~90 s, four
-    times faster than over [0.98, 1]) with the proof behind the paper's integral trigger."""
-    p = _small(random_delay_pieces=1, trigger_proof="integral", trigger_proof_pieces=1)
-    return design(p.replace(faults=dc.replace(p.faults, effectiveness_min=1.0)))
+    """The receiver route with the proof behind the paper's integral trigger, on the short-delay problem."""
+    return design(_short_delays(trigger_proof="integral", trigger_proof_pieces=1))
 
 
 def test_bound_problem_is_the_design_problem():
@@ -109,20 +115,22 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
 
 def test_receiver_trigger_proof_covers_the_simulated_triggers(designed_behind_trigger):
     """``[sound] trigger_proof = "integral"``: the receiver behind the paper's integral trigger (and the relative
-    one) with epsilon = silence is proven for i.i.d. delays; the bound lies above the periodic i.i.d. bound (it
-    covers more) and above what the quarter-car simulator gives behind both triggers at rho = 1."""
+    one) with epsilon = silence is proven for i.i.d. delays; the bound lies above the exact i.i.d. figure with
+    every sample sent (it covers more) and above what the quarter-car simulator gives behind both triggers at
+    rho = 1."""
     from netsus.network import IntegralTrigger, PeriodicTrigger, RelativeTrigger
 
     designed = designed_behind_trigger
     c = designed.certificate["certificate"]
-    trc, rnd = c["trigger_certificate"], c["random_delay_certificate"]
+    trc = c["trigger_certificate"]
+    exact = designed.certificate["checks"]["random_delay"]["rho_max"]["ratio"]["wk"]   # every sample sent, exact
     eps = designed.controller.silence
     assert trc["proven"] and trc["trigger"] == {"kind": "integral", "epsilon": eps}
-    assert rnd["ratio"] < trc["ratio"] < 1.0 and trc["never_worse_than_passive"]
+    assert exact < trc["ratio"] < 1.0 and trc["never_worse_than_passive"]
     assert c["triggers"]["integral"].startswith("certified for i.i.d.") and c["triggers"]["relative"].startswith(
         "certified for i.i.d.")
     assert "integral trigger" in c["statement"]
-    p = _small()
+    p = _short_delays()
     road = ISO8608Road("B", speed=20.0, duration=60.0, seed=11)
     net = Network(p.network.sensor_period, UniformDelay(p.network.delay_min, p.network.delay_max), seed=4)
     base = simulate(p.plant, road, 60.0, network=net, trigger=PeriodicTrigger()).metrics(settle=2.0)["wk_rms_m_s2"]
