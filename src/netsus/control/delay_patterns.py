@@ -190,6 +190,7 @@ def adversary_ratio(ctrl, problem, lyapunov: dict | None, rho: float = 1.0, poli
     ctx = _setup(ctrl, problem, output, rho)
     lp = ctx.lp
     modes, trans = automaton(lp.N, ctx.d_min, ctx.d_max, silence=False)
+
     def after(tr):                                     # the matrix V uses after tr: per transition or per mode
         P = lyapunov.get(tr, lyapunov.get(tr.dst))
         return P if P is not None and P.shape == (lp.dim(tr.dst),) * 2 else None
