@@ -142,6 +142,12 @@ def test_interval_certificate_bounds_every_simulated_pattern(lyapunov):
         _modes, _trans = rc.automaton(4, 2, 3, False)
         pairs = sum(1 for a in _trans for b in _trans if a.dst == b.src)
         assert cert.lmis == pairs and len(cert.lyapunov_matrices) == len(_trans)
+        # a delay adversary that sees the state and plays greedy on this V (per-transition matrices) is one
+        # admissible pattern: its Monte Carlo mean square stays under the bound (sampling error ~1 %)
+        from netsus.control.delay_patterns import adversary_ratio
+
+        adv = adversary_ratio(ctrl, SMALL, cert.lyapunov_matrices, 1.0, policy="greedy", ticks=100_000, seed=2)
+        assert adv["ratio"] <= cert.ratio * 1.02
     lp = rc.closed_loop(ctrl, SMALL, "wk")
     modes, trans = rc.automaton(lp.N, 2, 3, False)
     # always early / always late: the constant delays, exact
