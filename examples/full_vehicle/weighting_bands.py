@@ -41,8 +41,11 @@ def band_ratios(x_ctrl, x_pas, fs):
     """RMS in each band [Hz], controlled over passive (Welch PSD, 16 s segments)."""
     f, pp = psd(x_pas, fs, nperseg=int(16 * fs))
     _, pc = psd(x_ctrl, fs, nperseg=int(16 * fs))
-    return {f"{lo:g}-{hi:g} Hz": round(float(np.sqrt(pc[(f >= lo) & (f < hi)].sum() / pp[(f >= lo) & (f < hi)].sum())), 4)
-            for lo, hi in BANDS}, f, pp
+    out = {}
+    for lo, hi in BANDS:
+        k = (f >= lo) & (f < hi)
+        out[f"{lo:g}-{hi:g} Hz"] = round(float(np.sqrt(pc[k].sum() / pp[k].sum())), 4)
+    return out
 
 
 bp = load_problem(f"examples/bound/{a.network}_network.toml")
@@ -57,10 +60,9 @@ ar, _ = after_settle(rx.t, rx.sprung_acceleration)
 out = {"network": a.network,
        "quarter_car": {"weighted_rms_ratio": {w or "unweighted": round(weighted_rms(ar, fs, w) / weighted_rms(ap_, fs, w), 4)
                                               for w in ("Wk", "We", "Wd", None)},
-                       "band_rms_ratio": band_ratios(ar, ap_, fs)[0]}}
+                       "band_rms_ratio": band_ratios(ar, ap_, fs)}}
 if a.full_car:
-    from netsus.scenario import load_scenario
-    from netsus.scenario import resolve_controller, simulate_case
+    from netsus.scenario import load_scenario, resolve_controller, simulate_case
 
     sc = load_scenario(f"examples/full_vehicle/receiver_{a.network}.toml")
     names = [c.name for c in sc.cases]
@@ -72,6 +74,6 @@ if a.full_car:
     for sig in ("heave_acceleration", "pitch_acceleration"):
         xp, fsf = after_settle(res["Passive"].t, getattr(res["Passive"], sig))
         xr, _ = after_settle(res["receiver, periodic"].t, getattr(res["receiver, periodic"], sig))
-        full[sig] = {"band_rms_ratio": band_ratios(xr, xp, fsf)[0]}
+        full[sig] = {"band_rms_ratio": band_ratios(xr, xp, fsf)}
     out["full_car"] = full
 print(json.dumps(out, indent=1))

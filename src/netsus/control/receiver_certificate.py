@@ -568,11 +568,19 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                          "matrices belong to transitions, not to modes")
     # keys: which matrix V uses in a mode; src_keys(tr) the ones it may use where tr starts, dst_key(tr)
     # the one it uses after tr; mode_of(key) the mode a key's matrix lives in
-    if lyapunov == "path":
-        into = {md: [] for md in modes}
-        for tr in trans:
-            into[tr.dst].append(tr)
-        keys = list(trans) + [("start", md) for md in modes if not into[md]]
+    path = lyapunov == "path"
+    into = {md: [] for md in modes}                     # the transitions entering each mode
+    for tr in trans:
+        into[tr.dst].append(tr)
+    keys = (list(trans) + [("start", md) for md in modes if not into[md]]) if path else list(modes)
+
+    def src_keys(tr):
+        return (into[tr.src] or [("start", tr.src)]) if path else [tr.src]
+
+    def dst_key(tr):
+        return tr if path else tr.dst
+
+    if path:
         P = {k: cp.Variable((lp.dim(mode_of(k)), lp.dim(mode_of(k))), symmetric=True) for k in keys}
         base = keys
     elif lyapunov == "mode":
@@ -585,15 +593,6 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         Pq = {q: cp.Variable((d, d), symmetric=True) for q, d in big.items()}
         P = {md: Pq[md.phase][:lp.dim(md), :lp.dim(md)] for md in modes}
         base = [max((md for md in modes if md.phase == q), key=lp.dim) for q in sorted(big)]
-    path = lyapunov == "path"
-    if not path:
-        keys = list(modes)
-
-    def src_keys(tr):
-        return (into[tr.src] or [("start", tr.src)]) if path else [tr.src]
-
-    def dst_key(tr):
-        return tr if path else tr.dst
     t = cp.Variable(lp.N)
     gam = cp.Variable(nonneg=True) if lp.R > 0 else None
     cons, blocks, lmis = [], [], []
