@@ -32,7 +32,7 @@ import json
 import time
 
 from netsus.bound import load_problem
-from netsus.control.receiver_certificate import certify_receiver_pieces
+from netsus.control.receiver_certificate import LYAPUNOV, certify_receiver_pieces
 from netsus.control.separation import separation_report
 from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, constant_delay_summary
 from netsus.design.errors import DesignError
@@ -45,7 +45,7 @@ ap.add_argument("--filter-effectiveness", type=float, default=1.0)
 ap.add_argument("--budget-travel", type=float, default=None)
 ap.add_argument("--budget-tyre", type=float, default=None)
 ap.add_argument("--silence", type=float, default=None)
-ap.add_argument("--lyapunov", default="phase")
+ap.add_argument("--lyapunov", default="phase", choices=LYAPUNOV)
 ap.add_argument("--output", default="wk")
 ap.add_argument("--coordinates", default="error", help="error ([xhat; xbar - xhat; r], default) or estimate")
 ap.add_argument("--force-scale", type=float, default=None, help="robust variant: extra LQR weight 1/F0^2 [N]")

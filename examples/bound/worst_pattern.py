@@ -24,7 +24,7 @@ import sys
 from netsus._io import atomic_write_json
 from netsus.control import is_receiver, load_controller
 from netsus.control.delay_patterns import adversary_ratio, worst_periodic_pattern
-from netsus.control.receiver_certificate import certify_receiver
+from netsus.control.receiver_certificate import LYAPUNOV, certify_receiver
 from netsus.design import DesignError, load_problem
 from netsus.design.sound_receiver import bound_problem
 
@@ -36,7 +36,8 @@ ap.add_argument("--random", type=int, default=200)
 ap.add_argument("--seed", type=int, default=0)
 ap.add_argument("--adversary", type=float, nargs=2, default=None, metavar=("LO", "HI"))
 ap.add_argument("--ticks", type=int, default=200_000)
-ap.add_argument("--lyapunov", default="phase", help="phase (default), mode or path (the certificate's matrices)")
+ap.add_argument("--lyapunov", default="phase", choices=LYAPUNOV,
+                help="the certificate's matrices per tick phase (default), mode or transition")
 ap.add_argument("--out", default=None)
 a = ap.parse_args()
 try:
