@@ -1,7 +1,7 @@
 """Mean-square certificate of a designed receiver under i.i.d. uniform delays (netsus.control.random_certificate).
 
 python examples/bound/random_certificate.py PROBLEM.toml RECEIVER.json [--pieces K] [--rho-min R] [--rho-max R]
-                                            [--margin M] [--jobs J] [--trigger integral|relative]
+                                            [--margin M] [--jobs J] [--trigger integral|relative|dynamic]
                                             [--epsilon EPS] [--out FILE.json]
 
 PROBLEM.toml is the design problem of the receiver route (examples/sound/*_problem_receiver.toml),
@@ -20,6 +20,7 @@ import sys
 from netsus._io import atomic_write_json
 from netsus.control import is_receiver, load_controller
 from netsus.control.random_certificate import certify_receiver_random_pieces
+from netsus.control.trigger_certificate import TRIGGERS
 from netsus.design import DesignError, load_problem
 from netsus.design.sound_receiver import bound_problem
 
@@ -31,7 +32,7 @@ ap.add_argument("--rho-min", type=float, default=None)
 ap.add_argument("--rho-max", type=float, default=None)
 ap.add_argument("--margin", type=float, default=1e-5)
 ap.add_argument("--jobs", type=int, default=1)
-ap.add_argument("--trigger", choices=("integral", "relative"), default=None)
+ap.add_argument("--trigger", choices=TRIGGERS, default=None)
 ap.add_argument("--epsilon", type=float, default=None)
 ap.add_argument("--out", default=None)
 a = ap.parse_args()

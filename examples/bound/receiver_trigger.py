@@ -1,8 +1,11 @@
 """The fast network's regularised receiver (docs/bound.md section 13) under the integral trigger.
 
-python examples/bound/receiver_trigger.py [r]EPS:H_M:SILENCE:TRAVEL_BUDGET [...] [--road-seed N] [--network-seed N]
-    # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 r0.2:1:0.2:1 (EPS 0: periodic transmission; SILENCE 0: unsent
-    # samples unused; a leading r: the traditional relative trigger with that epsilon and h_M instead)
+python examples/bound/receiver_trigger.py [r|d]EPS:H_M:SILENCE:TRAVEL_BUDGET[:LAM:THETA] [...] [--road-seed N]
+                                          [--network-seed N]
+    # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 r0.2:1:0.2:1 d0.316:1:0.316:1:0.9:10 (EPS 0: periodic transmission;
+    # SILENCE 0: unsent samples unused; a leading r: the traditional relative trigger with that epsilon and h_M
+    # instead; a leading d: the dynamic trigger with that epsilon, h_M, lambda LAM and theta THETA, default 0.9
+    # and 10; lam * theta >= 1 is what netsus.control.trigger_certificate's dynamic proof covers)
 
 For each setting: the integral trigger of Section II-C with epsilon EPS and h_M [s], the receiver
 (rho_f 0.7, force scale 800 N, force noise 14 N, design travel budget TRAVEL_BUDGET) using unsent samples
@@ -18,12 +21,12 @@ import numpy as np
 
 from netsus.bound import bound, load_problem
 from netsus.control.timestamped import TimeStampedLQG, simulate_timestamped
-from netsus.network import IntegralTrigger, Network, PeriodicTrigger, RelativeTrigger, UniformDelay
+from netsus.network import DynamicTrigger, IntegralTrigger, Network, PeriodicTrigger, RelativeTrigger, UniformDelay
 from netsus.road import ISO8608Road
 from netsus.sim import simulate
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-ap.add_argument("settings", nargs="+", metavar="[r]EPS:H_M:SILENCE:TRAVEL_BUDGET")
+ap.add_argument("settings", nargs="+", metavar="[r|d]EPS:H_M:SILENCE:TRAVEL_BUDGET[:LAM:THETA]")
 ap.add_argument("--road-seed", type=int, default=11)
 ap.add_argument("--network-seed", type=int, default=4)
 a = ap.parse_args()
@@ -42,16 +45,23 @@ def met(r):
 
 limit = bound(bp).to_dict()["random_delay"]["improvement_pct"]["wk"] / 100.0
 for spec in a.settings:
-    relative = spec.startswith("r")
+    kind = spec[0] if spec[:1] in ("r", "d") else ""
     try:
-        eps, hm, sil, bt = [float(x) for x in spec.lstrip("r").split(":")]
+        nums = [float(x) for x in spec[len(kind):].split(":")]
+        if len(nums) not in ((4, 6) if kind == "d" else (4,)):
+            raise ValueError
     except ValueError:
-        raise SystemExit(f"receiver_trigger.py: {spec!r} is not EPS:H_M:SILENCE:TRAVEL_BUDGET (four numbers)")
+        raise SystemExit(f"receiver_trigger.py: {spec!r} is not EPS:H_M:SILENCE:TRAVEL_BUDGET (four numbers; with "
+                         f"the prefix d optionally :LAM:THETA)")
+    eps, hm, sil, bt = nums[:4]
+    lam, theta = nums[4:] if len(nums) == 6 else (0.9, 10.0)
     try:
         if eps <= 0:
             trig = PeriodicTrigger()
-        elif relative:
+        elif kind == "r":
             trig = RelativeTrigger(epsilon=eps, max_interval=hm)
+        elif kind == "d":
+            trig = DynamicTrigger(epsilon=eps, lam=lam, theta=theta, max_interval=hm)
         else:
             trig = IntegralTrigger(epsilon=eps, max_interval=hm)
         d = dataclasses.replace(bp, budget_travel=bt)
@@ -61,5 +71,6 @@ for spec in a.settings:
         raise SystemExit(f"receiver_trigger.py: {spec!r}: {err}")
     pw, pt, pf, _ = met(simulate(veh, road, 120.0, network=net, trigger=trig))
     aw, at, af, rate = met(simulate_timestamped(c, veh, road, 120.0, network=net, trigger=trig, fault=1.0).result)
-    print(json.dumps(dict(trigger=type(trig).__name__, eps=eps, hM=hm, silence=sil, bt=bt, wk_pct=round(100 * (1 - aw / pw), 3),
+    extra = dict(lam=lam, theta=theta) if kind == "d" else {}
+    print(json.dumps(dict(trigger=type(trig).__name__, eps=eps, hM=hm, **extra, silence=sil, bt=bt, wk_pct=round(100 * (1 - aw / pw), 3),
                           share=round((1 - aw / pw) / limit, 4), travel=round(at / pt, 4), tyre=round(af / pf, 4), rate=round(rate, 3))), flush=True)

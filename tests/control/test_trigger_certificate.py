@@ -10,6 +10,11 @@
   simulation every run of unsent samples of ``IntegralTrigger(epsilon)`` keeps ``sum (e^2 - eps^2 y^2) <= 0``
   on every prefix, for ``eps = epsilon`` and any larger ``eps`` (so a proof at ``eps`` covers every smaller
   trigger epsilon), and not for a smaller one;
+* the dynamic trigger's IQC (every horizon's sum, sent samples included, when ``lam * theta >= 1``) holds for
+  the production trigger in a simulation, a run of unsent samples alone does not keep its sector, and with
+  ``lam * theta < 1`` the horizon's sum goes positive; the dynamic proof's bound lies above the integral one
+  (it covers more) and above the simulated loop behind the dynamic trigger; ``proof_covers`` maps each
+  trigger to the proofs that cover it;
 * bad input is refused.
 (The chain it is built on is checked against the receiver's own processing in
 ``tests/network/test_fifo_chain.py``.)
@@ -22,7 +27,7 @@ import pytest
 from netsus.control import load_controller
 from netsus.control.random_certificate import certify_receiver_random_pieces
 from netsus.control.random_delay import receiver_mean_squares
-from netsus.control.trigger_certificate import certify_receiver_trigger
+from netsus.control.trigger_certificate import certify_receiver_trigger, proof_covers
 from netsus.design import load_problem
 from netsus.design.sound_receiver import bound_problem
 
@@ -52,7 +57,7 @@ def test_bad_input(fast):
     with pytest.raises(ValueError, match="epsilon"):
         certify_receiver_trigger(ctrl, bp, epsilon=1.5, rho_range=(1.0, 1.0))
     with pytest.raises(ValueError, match="trigger ="):
-        certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), trigger="dynamic")
+        certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), trigger="windowed")
     with pytest.raises(ValueError, match="rho_range"):
         certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 0.5))
     from dataclasses import replace
@@ -92,3 +97,108 @@ def test_integral_trigger_keeps_the_proofs_constraint():
     assert _worst_run_prefix(pk, 0.1) <= 1e-12 * scale      # its own epsilon: the IQC of the integral proof
     assert _worst_run_prefix(pk, 0.316) <= 1e-12 * scale    # a larger one: a proof at 0.316 covers epsilon 0.1
     assert _worst_run_prefix(pk, 0.05) > 0                  # a smaller one is not kept (the check has teeth)
+
+
+def _worst_horizon_prefix(packets, eps):
+    """The largest ``sum (e^2 - eps^2 y^2)`` over every prefix of the whole run, sent samples included with
+    ``e = 0`` (the dynamic trigger's IQC)."""
+    y, sent = packets["y"].to_numpy(), packets["sent"].to_numpy()
+    worst, acc, ref = -np.inf, 0.0, None
+    for yl, s in zip(y, sent):
+        if s:
+            ref = yl
+        acc += (0.0 if s else (ref - yl) ** 2) - eps ** 2 * yl ** 2
+        worst = max(worst, acc)
+    return worst
+
+
+def test_dynamic_trigger_keeps_its_proofs_constraint():
+    """The derivation of the module docstring, on the production trigger: with ``lam * theta >= 1`` the sum over
+    every horizon stays <= 0 (at its epsilon and any larger one), while single runs of unsent samples leave
+    their sector (so the integral proof does not cover it); with ``lam * theta < 1`` the clip of the internal
+    variable lets the horizon's sum go positive."""
+    from netsus.network import DynamicTrigger, Network, RelativeTrigger, UniformDelay
+    from netsus.road import ISO8608Road
+    from netsus.sim import simulate
+    from netsus.vehicle import quarter_car
+
+    road = ISO8608Road("B", speed=20.0, duration=30.0, seed=3)
+
+    def run(trig):
+        net = Network(sample_period=0.005, delay=UniformDelay(0.002, 0.010), seed=3)
+        return simulate(quarter_car(), road, 30.0, network=net, trigger=trig)
+
+    relative = run(RelativeTrigger(epsilon=0.316)).transmission_rate
+    for lam, theta in ((0.9, 10.0), (0.99, 1.02)):
+        r = run(DynamicTrigger(epsilon=0.316, lam=lam, theta=theta))
+        pk = r.packets
+        scale = float(np.mean(pk["y"].to_numpy() ** 2))
+        assert r.transmission_rate < relative                      # the internal variable holds samples back
+        assert _worst_horizon_prefix(pk, 0.316) <= 1e-12 * scale   # the IQC of the dynamic proof
+        assert _worst_horizon_prefix(pk, 0.5) <= 1e-12 * scale     # and of any proof at a larger epsilon
+        assert _worst_run_prefix(pk, 0.316) > 0.1 * scale          # not the integral proof's: runs leave the sector
+    clipped = run(DynamicTrigger(epsilon=0.316, lam=0.9, theta=0.5)).packets
+    assert _worst_horizon_prefix(clipped, 0.316) > 0               # lam * theta < 1: not covered
+
+
+@pytest.fixture(scope="module")
+def short():
+    """A fast-network receiver for delays of 2-5 ms (at most one sample in flight: an 8-LMI chain, ~12 s)."""
+    import dataclasses
+
+    from netsus.control.timestamped import TimeStampedLQG
+
+    bp = dataclasses.replace(bound_problem(load_problem("examples/sound/fast_problem_receiver.toml")), delay_max=0.005)
+    ctrl = TimeStampedLQG.from_bound(bp, gain="stationary", filter_effectiveness=0.7, force_scale=800.0,
+                                     force_noise=14.0, silence=0.316)
+    return ctrl, bp
+
+
+def test_dynamic_proof_covers_more_and_bounds_the_simulation(short):
+    """The dynamic proof asks more (the sent samples' term), so its bound is no smaller than the integral one;
+    the quarter-car simulator behind the dynamic trigger (lam theta = 9) stays under it."""
+    from netsus.control.timestamped import simulate_timestamped
+    from netsus.network import DynamicTrigger, Network, UniformDelay
+    from netsus.road import ISO8608Road
+    from netsus.sim import simulate
+
+    ctrl, bp = short
+    integral = certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), trigger="integral")
+    dynamic = certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), trigger="dynamic")
+    assert integral.proven and dynamic.proven and dynamic.info["trigger"] == {"kind": "dynamic", "epsilon": 0.316}
+    assert integral.ratio <= dynamic.ratio * (1 + 1e-6) < 1.0
+    assert "mean-square stable" in dynamic.claim and "dynamic trigger" in dynamic.claim
+    road = ISO8608Road("B", speed=20.0, duration=60.0, seed=11)
+    trig = DynamicTrigger(epsilon=0.316, lam=0.9, theta=10.0)
+    net = lambda: Network(bp.sample_period, UniformDelay(bp.delay_min, bp.delay_max), seed=4)  # noqa: E731
+    veh = bp.vehicle()
+    base = simulate(veh, road, 60.0, network=net(), trigger=trig).metrics(settle=2.0)["wk_rms_m_s2"]
+    r = simulate_timestamped(ctrl, veh, road, 60.0, network=net(), trigger=trig, fault=1.0).result
+    assert 0.3 < r.transmission_rate < 0.8
+    assert r.metrics(settle=2.0)["wk_rms_m_s2"] / base <= dynamic.ratio * 1.01
+
+
+def test_proof_covers():
+    from netsus.network import DynamicTrigger, IntegralTrigger, PeriodicTrigger, RelativeTrigger
+
+    rel, iet = RelativeTrigger(epsilon=0.3), IntegralTrigger(epsilon=0.3, max_interval=1.0)
+    dyn, low = DynamicTrigger(epsilon=0.3, lam=0.9, theta=10.0), DynamicTrigger(epsilon=0.3, lam=0.9, theta=1.0)
+    table = {"relative": (True, False, False, False), "integral": (True, True, False, False),
+             "dynamic": (True, True, True, False)}
+    for kind, want in table.items():
+        assert proof_covers(PeriodicTrigger(), kind, 0.3)[0]
+        assert tuple(proof_covers(t, kind, 0.3)[0] for t in (rel, iet, dyn, low)) == want, kind
+    ok, why = proof_covers(low, "dynamic", 0.3)
+    assert not ok and "lam * theta = 0.9" in why
+    # the paper's eps^2 = 0.1 is epsilon 0.31623: a proof at 0.316 does not cover it
+    ok, why = proof_covers(IntegralTrigger(epsilon=0.1 ** 0.5), "integral", 0.316)
+    assert not ok and "above the proof's 0.316" in why
+    assert proof_covers(IntegralTrigger(epsilon=0.1), "integral", 0.316)[0]          # a smaller epsilon is
+    assert not proof_covers(IntegralTrigger(epsilon=0.1, window="sliding"), "dynamic", 0.316)[0]
+    assert not proof_covers(IntegralTrigger(epsilon=0.1, rhs="held"), "integral", 0.316)[0]
+    with pytest.raises(ValueError, match="kind = 'windowed'"):
+        proof_covers(rel, "windowed", 0.3)
+    with pytest.raises(ValueError, match="epsilon = 1.5"):
+        proof_covers(rel, "integral", 1.5)
+    with pytest.raises(ValueError, match="not a netsus.network trigger"):
+        proof_covers("relative", "integral", 0.3)

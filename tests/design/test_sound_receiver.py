@@ -55,8 +55,9 @@ def _short_delays(**sound):
 
 @pytest.fixture(scope="module")
 def designed_behind_trigger():
-    """The receiver route with the proof behind the paper's integral trigger, on the short-delay problem."""
-    return design(_short_delays(trigger_proof="integral", trigger_proof_pieces=1))
+    """The receiver route with the proof behind the dynamic trigger (which covers the paper's integral one and
+    the relative one), on the short-delay problem."""
+    return design(_short_delays(trigger_proof="dynamic", trigger_proof_pieces=1))
 
 
 def test_bound_problem_is_the_design_problem():
@@ -114,27 +115,30 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
 
 
 def test_receiver_trigger_proof_covers_the_simulated_triggers(designed_behind_trigger):
-    """``[sound] trigger_proof = "integral"``: the receiver behind the paper's integral trigger (and the relative
-    one) with epsilon = silence is proven for i.i.d. delays; the bound lies above the exact i.i.d. figure with
-    every sample sent (it covers more) and above what the quarter-car simulator gives behind both triggers at
-    rho = 1."""
-    from netsus.network import IntegralTrigger, PeriodicTrigger, RelativeTrigger
+    """``[sound] trigger_proof = "dynamic"``: the receiver behind the dynamic trigger (lam theta >= 1), the
+    paper's integral trigger and the relative one with epsilon = silence is proven for i.i.d. delays; the bound
+    lies above the exact i.i.d. figure with every sample sent (it covers more) and above what the quarter-car
+    simulator gives behind the three triggers at rho = 1."""
+    from netsus.network import DynamicTrigger, IntegralTrigger, PeriodicTrigger, RelativeTrigger
 
     designed = designed_behind_trigger
     c = designed.certificate["certificate"]
     trc = c["trigger_certificate"]
     exact = designed.certificate["checks"]["random_delay"]["rho_max"]["ratio"]["wk"]   # every sample sent, exact
     eps = designed.controller.silence
-    assert trc["proven"] and trc["trigger"] == {"kind": "integral", "epsilon": eps}
+    assert trc["proven"] and trc["trigger"] == {"kind": "dynamic", "epsilon": eps}
     assert exact < trc["ratio"] < 1.0 and trc["never_worse_than_passive"]
-    assert c["triggers"]["integral"].startswith("certified for i.i.d.") and c["triggers"]["relative"].startswith(
-        "certified for i.i.d.")
-    assert "integral trigger" in c["statement"]
+    for kind in ("integral", "relative", "dynamic"):
+        assert c["triggers"][kind].startswith("certified for i.i.d."), kind
+    assert "lam theta >= 1" in c["triggers"]["dynamic"] or "lam * theta >= 1" in c["triggers"]["dynamic"]
+    assert "dynamic trigger" in c["statement"]
+    assert not any("dynamic trigger is validated by simulation only" in line for line in c["not_proven"])
     p = _short_delays()
     road = ISO8608Road("B", speed=20.0, duration=60.0, seed=11)
     net = Network(p.network.sensor_period, UniformDelay(p.network.delay_min, p.network.delay_max), seed=4)
     base = simulate(p.plant, road, 60.0, network=net, trigger=PeriodicTrigger()).metrics(settle=2.0)["wk_rms_m_s2"]
-    for trig in (IntegralTrigger(epsilon=eps, max_interval=1.0), RelativeTrigger(epsilon=eps)):
+    for trig in (IntegralTrigger(epsilon=eps, max_interval=1.0), RelativeTrigger(epsilon=eps),
+                 DynamicTrigger(epsilon=eps, lam=0.9, theta=10.0)):
         r = simulate(p.plant, road, 60.0, controller=designed.controller, network=net, trigger=trig)
         assert 0.3 < r.transmission_rate < 0.8                       # the trigger holds samples back
         ratio = r.metrics(settle=2.0)["wk_rms_m_s2"] / base
@@ -198,8 +202,8 @@ def test_receiver_route_scope_and_bad_input():
         SoundOptions(route="reciever")
     with pytest.raises(ValueError, match="sound.trigger_proof needs sound.silence"):
         SoundOptions(route="receiver", trigger_proof="integral")
-    with pytest.raises(ValueError, match="sound.trigger_proof = 'dynamic'"):
-        SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3)
+    with pytest.raises(ValueError, match="sound.trigger_proof = 'windowed'"):
+        SoundOptions(route="receiver", trigger_proof="windowed", silence=0.3)
     with pytest.raises(ValueError, match=r"sound.path_proof = \[0.6, 0.3\]"):
         SoundOptions(route="receiver", path_proof=(0.6, 0.3))
     with pytest.raises(ValueError, match=r"path_proof: rho\(t\) spans \[0.1, 0.9\], outside"):
@@ -264,3 +268,18 @@ def test_silence_rule_never_fires_with_every_sample_sent_on_fifo(h, tau):
     trig = IntegralTrigger(epsilon=0.1 ** 0.5, max_interval=1.0)
     assert not np.array_equal(run(rx, trig).tick_force, run(plain, trig).tick_force)
     assert not np.array_equal(run(rx, reorder="drop_stale").tick_force, run(plain, reorder="drop_stale").tick_force)
+
+
+def test_trigger_verdicts_follow_the_proof():
+    """What the certificate says of each trigger, for each trigger proof (``_trigger_verdicts``)."""
+    from netsus.design.sound_receiver import _trigger_verdicts
+
+    none = _trigger_verdicts(None)
+    assert none["periodic"].startswith("certified") and all(none[k].startswith("NOT") for k in
+                                                            ("relative", "integral", "dynamic"))
+    want = {"relative": ("relative",), "integral": ("relative", "integral"),
+            "dynamic": ("relative", "integral", "dynamic")}
+    for kind, covered in want.items():
+        v = _trigger_verdicts({"trigger": {"kind": kind, "epsilon": 0.316}, "ratio": 0.99})
+        for k in ("relative", "integral", "dynamic"):
+            assert v[k].startswith("certified for i.i.d.") == (k in covered), (kind, k, v[k])

@@ -233,7 +233,7 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     Each piece covers every effectiveness path inside it (arbitrary from tick to tick), so together they
     cover every *constant* rho in the range (a path that crosses pieces is not covered), with the RMS of
     ``output`` at most the largest piece bound: ``ratio`` (x passive), ``never_worse_than_passive``.
-    ``trigger = {"kind": "relative" | "integral", "epsilon": eps}`` proves each piece behind that event
+    ``trigger = {"kind": "relative" | "integral" | "dynamic", "epsilon": eps}`` proves each piece behind that event
     trigger instead (:func:`netsus.control.trigger_certificate.certify_receiver_trigger`). ``jobs > 1``
     solves pieces in that many processes; ``progress(cert)``, if given, is called with each piece's
     certificate as it is proven (in order). Returns plain data (``pieces``: per piece the range, ratio,
@@ -270,10 +270,12 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     except DesignError as err:
         raise type(err)(f"random-delay receiver certificate, {pieces} pieces of [{lo:g}, {hi:g}]: {err}") from err
     worst = max(certs, key=lambda c: c.ratio)
+    which = (None if trigger is None else "the dynamic trigger (lam theta >= 1), the integral and the relative trigger"
+             if trigger["kind"] == "dynamic" else f"the {trigger['kind']} trigger")
     sending = ("every sample sent" if trigger is None else
-               f"behind the {trigger['kind']} trigger with epsilon {trigger['epsilon']:g}, every sequence of sent and "
-               f"unsent samples it admits")
-    stab = ("mean-square stable" if trigger is not None and trigger["kind"] == "integral" else
+               f"behind {which} with epsilon {trigger['epsilon']:g}, every sequence of sent and unsent samples it "
+               f"admits")
+    stab = ("mean-square stable" if trigger is not None and trigger["kind"] in ("integral", "dynamic") else
             "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
              f"(FIFO channel, {sending}) and every constant effectiveness in [{lo:g}, {hi:g}] (and every "

@@ -1,5 +1,5 @@
-"""A certificate for the time-stamped receiver behind an event trigger (the relative one, or the paper's
-integral one), with random delays.
+"""A certificate for the time-stamped receiver behind an event trigger (the relative one, the paper's integral
+one or the dynamic one), with random delays.
 
 :mod:`netsus.control.random_certificate` proves a mean-square bound for independent uniform delays when every
 sample is sent. Behind the relative trigger (:class:`netsus.network.RelativeTrigger`, ``epsilon``) a sample
@@ -31,7 +31,7 @@ certificate, so with every sample sent (``sent_only = True``, for comparison) th
 :func:`~netsus.control.random_certificate.certify_receiver_random`'s (on the fast network at rho = 1 the two
 agree to 1e-6).
 
-Two triggers (``trigger``):
+Three triggers (``trigger``):
 
 * ``"relative"``: one ``tau`` per LMI. The sector holds for every unsent sample, so each tick's inequality
   holds and the decrease is per tick: mean-square exponential stability.
@@ -45,14 +45,31 @@ Two triggers (``trigger``):
   without noise (mean-square stability). It covers the relative trigger too (each sample's sector implies
   every run's), with any forced transmission (a sent sample is always an admissible action) and any ``h_M``.
 
-Either proof at ``epsilon`` also covers the same trigger with any smaller epsilon: its unsent samples keep
-the smaller sector, hence the larger one (``tests/control/test_trigger_certificate.py`` checks the integral
-trigger's runs in a simulation). So a receiver proven behind the paper's trigger at epsilon 0.316 is proven
-behind the integral trigger at epsilon 0.1 too, with the same bound.
+* ``"dynamic"``: one ``tau`` for every LMI, and at a sent sample the term ``tau (0 - eps^2 y^2)`` too. The
+  dynamic trigger (:class:`netsus.network.DynamicTrigger`; Girard, IEEE TAC 60(7), 2015; Dolk, Borgers,
+  Heemels, IEEE TAC 62(1), 2017) keeps an internal variable ``v_(l+1) = max(0, lam v_l + s_l)``, ``v_0 = 0``,
+  ``s_l = h (eps^2 y_l^2 - e_l^2)`` with ``e_l = 0`` at a sent sample, and does not send while
+  ``v_l + theta s_l >= 0``. At an unsent sample ``s_l >= -v_l / theta``, so ``lam v_l + s_l >= (lam - 1/theta)
+  v_l >= 0`` when ``lam theta >= 1`` (:data:`DYNAMIC_MIN_LAM_THETA`); at a sent one ``s_l >= 0``. So ``v`` is
+  never clipped and ``s_l = v_(l+1) - lam v_l``; summing, ``sum_(l <= L) s_l = v_(L+1) + (1 - lam)
+  sum_(1 <= l <= L) v_l - lam v_0 >= 0``: ``sum (e_l^2 - eps^2 y_l^2) <= 0`` over every horizon, **sent samples
+  included**. A run of unsent samples alone may exceed its sector (the credit comes from the sent samples'
+  ``eps^2 y^2``), so the integral proof does not cover this trigger, and this one asks for the sent samples'
+  term as well. It covers the other two (their sums over the unsent samples are ``<= 0`` and the sent
+  samples add ``-eps^2 y^2 <= 0``), at a bound no smaller than theirs. With ``lam theta < 1`` the clip can
+  discard a negative ``s_l`` and the sum can go positive (the test finds it for ``lam = 0.9, theta = 0.5``):
+  not covered.
 
-Not covered: the dynamic trigger (its internal variable lets a run's sum go positive), loss, a channel that
-drops stale packets, and the start-up before the first sample arrives (the receiver has no reference value
-then; it does not change the long-run figure or stability).
+Every proof at ``epsilon`` also covers the same trigger with any smaller epsilon: its unsent samples keep
+the smaller sector, hence the larger one (``tests/control/test_trigger_certificate.py`` checks the integral
+and the dynamic trigger's sums in a simulation). So a receiver proven behind the paper's trigger at epsilon
+0.316 is proven behind the integral trigger at epsilon 0.1 too, with the same bound. Note that the paper's
+eps^2 = 0.1 is epsilon 0.31623, just above 0.316. :func:`proof_covers` says whether a proof covers a given
+trigger object.
+
+Not covered: loss, a channel that drops stale packets, the integral trigger's other readings (a sliding
+window, the ``current`` or ``held`` right-hand side), and the start-up before the first sample arrives (the
+receiver has no reference value then; it does not change the long-run figure or stability).
 """
 from __future__ import annotations
 
@@ -64,11 +81,16 @@ from .random_certificate import solve_jump_lmi
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "TRIGGERS"]
+__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "DYNAMIC_MIN_LAM_THETA"]
 
-#: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI) or summed
-#: over each run of unsent samples (the paper's integral trigger: one multiplier for all)
-TRIGGERS = ("relative", "integral")
+#: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
+#: over each run of unsent samples (the paper's integral trigger: one multiplier for all) or summed over every
+#: sample, sent ones included (the dynamic trigger: one multiplier for all, also at sent samples)
+TRIGGERS = ("relative", "integral", "dynamic")
+
+#: the dynamic trigger's ``lam * theta`` from which its internal variable is never clipped at an unsent sample,
+#: which is what its IQC needs (module docstring)
+DYNAMIC_MIN_LAM_THETA = 1.0
 
 #: the factor by which the decrease asked for is raised, once, when the solver's point fails the re-check
 RETRY_FACTOR = 3.0
@@ -149,10 +171,13 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         Qs[i] = Q
 
     verts = sorted({lo, hi})
-    common = cp.Variable(nonneg=True) if trigger == "integral" else None
+    common = cp.Variable(nonneg=True) if trigger in ("integral", "dynamic") else None
     blocks = []                                      # (src, action, rs, rt, ys, [(p, dst, As, Fs)], tau)
     for (i, a), outs in sorted(actions.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
-        tau = (common if common is not None else cp.Variable(nonneg=True)) if a else None
+        # the multiplier: at an unsent sample always; at a sent one only for "dynamic" (its IQC counts the
+        # sent samples' -eps^2 y^2 too); a tick without a sample has none
+        tau = ((common if common is not None else cp.Variable(nonneg=True)) if a else
+               common if (a is False and trigger == "dynamic") else None)
         for rs in (verts if states[i].phase == 0 else [verts[-1]]):
             for rt in verts:
                 terms, ys = [], None
@@ -177,6 +202,8 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
             # beyond tau (which would break the sector / IQC step of the proof)
             Pe = (cp.reshape(tau_v, (1, 1), order="F") if backend == "cvxpy" else np.array([[tau_v]])) - d
             Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [dims[i], 1], backend) - tau_v * eps ** 2 * (ys.T @ ys)
+        elif b[6] is not None:                       # "dynamic", a sent sample: tau (0 - eps^2 y^2)
+            Pi = Pi - tau_v * eps ** 2 * (ys.T @ ys)
         M = Pi
         for p, j, As, Fs in terms:
             M = M - p * (As.T @ Pv[j] @ As + Fs.T @ Fs)
@@ -195,7 +222,9 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     trig = ("periodic transmission" if sent_only else
             f"the relative trigger with epsilon {eps:g}" if trigger == "relative" else
             f"the relative trigger and the paper's integral trigger (window since the last sent sample, any h_M) "
-            f"with epsilon {eps:g}")
+            f"with epsilon {eps:g}" if trigger == "integral" else
+            f"the relative trigger, the paper's integral trigger (window since the last sent sample, any h_M) and "
+            f"the dynamic trigger with lam theta >= {DYNAMIC_MIN_LAM_THETA:g}, each with epsilon {eps:g}")
     where = (f"{trig}, i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho "
              f"path in [{lo:g}, {hi:g}]")
     # Clarabel's point can miss the re-check by a few 1e-6 at margin 1e-5 (fast receiver over rho in [0.98, 1]:
@@ -230,7 +259,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
     proven_margin = delta + min(v for k, v in margins.items() if k.startswith("state"))
     stab = ("mean-square stable (without road input the sum over ticks of E|state|^2 is finite)"
-            if trigger == "integral" and not sent_only else "mean-square exponentially stable")
+            if trigger in ("integral", "dynamic") and not sent_only else "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
              f"(FIFO channel), {trig} (every sequence of sent and unsent samples it admits, unsent ones used by the "
              f"silence rule) and every effectiveness path in [{lo:g}, {hi:g}] constant over each controller tick: "
@@ -243,3 +272,44 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
                                      {"kind": trigger, "epsilon": eps}, "rho_range": [lo, hi],
                                      "margin_proven": proven_margin, "margins_tried": tried, "cost_unit": cn,
                                      "noise_int": lp.noise_int, "noise_per_phase": tq.tolist()})
+
+
+def proof_covers(trigger, kind: str, epsilon: float) -> tuple[bool, str]:
+    """Whether a proof of :func:`certify_receiver_trigger` with ``trigger = kind`` at ``epsilon`` covers
+    ``trigger`` (a :class:`netsus.network.Trigger`), and why (module docstring).
+
+    Periodic transmission is always covered; the relative trigger by every proof; the paper's integral
+    trigger (window ``"since_last"``, right-hand side ``"samples"``) by the integral and the dynamic proof; the
+    dynamic trigger by the dynamic proof when ``lam * theta >= 1``. Each needs the trigger's epsilon ``<=
+    epsilon``; ``max_interval`` does not matter (a sent sample is always admissible).
+    """
+    from ..network.triggers import DynamicTrigger, IntegralTrigger, PeriodicTrigger, RelativeTrigger
+
+    if kind not in TRIGGERS:
+        raise ValueError(f"kind = {kind!r} is not a trigger proof; use one of {TRIGGERS}")
+    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) or not (0.0 < epsilon < 1.0):
+        raise ValueError(f"epsilon = {epsilon!r} (the proof's, dimensionless) must be in (0, 1)")
+    if isinstance(trigger, PeriodicTrigger):
+        return True, "every sample sent: an action every proof admits"
+    if not isinstance(trigger, (RelativeTrigger, IntegralTrigger, DynamicTrigger)):
+        raise ValueError(f"trigger = {trigger!r} is not a netsus.network trigger")
+    if trigger.epsilon > epsilon:
+        return False, (f"the trigger's epsilon {trigger.epsilon:.6g} (eps^2 = {trigger.epsilon ** 2:.6g}) is above the "
+                       f"proof's {epsilon:.6g} (eps^2 = {epsilon ** 2:.6g})")
+    if isinstance(trigger, RelativeTrigger):
+        return True, f"each unsent sample is in the sector of epsilon {epsilon:g}"
+    if isinstance(trigger, IntegralTrigger):
+        if (trigger.window, trigger.rhs) != ("since_last", "samples"):
+            return False, (f"the integral trigger's reading window = {trigger.window!r}, rhs = {trigger.rhs!r} keeps "
+                           f"no sum over each run of unsent samples; only since_last / samples is proven")
+        if kind == "relative":
+            return False, "the relative proof asks each unsent sample's sector; the integral trigger keeps only sums"
+        return True, f"every run of unsent samples keeps its sum in the sector of epsilon {epsilon:g}"
+    if kind != "dynamic":
+        return False, (f"the {kind} proof does not count the sent samples' -eps^2 y^2, which the dynamic trigger's "
+                       f"internal variable spends on later unsent ones")
+    if trigger.lam * trigger.theta < DYNAMIC_MIN_LAM_THETA:
+        return False, (f"lam * theta = {trigger.lam * trigger.theta:.6g} < {DYNAMIC_MIN_LAM_THETA:g}: the internal "
+                       f"variable can be clipped at an unsent sample and the sum can go positive")
+    return True, (f"lam * theta = {trigger.lam * trigger.theta:.6g} >= {DYNAMIC_MIN_LAM_THETA:g}: the sum over every "
+                  f"sample stays in the sector of epsilon {epsilon:g}")

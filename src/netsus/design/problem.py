@@ -240,7 +240,7 @@ class AnalysisOptions:
 SOUND_BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
 SOUND_ROUTES = ("lqg", "direct", "receiver")
 #: the event triggers ``[sound] trigger_proof`` can prove the receiver behind (netsus.control.trigger_certificate)
-SOUND_TRIGGER_PROOFS = ("integral", "relative")
+SOUND_TRIGGER_PROOFS = ("integral", "relative", "dynamic")
 SOUND_TUNE_OBJECTIVES = ("worst", "mean")
 
 
@@ -307,11 +307,12 @@ class SoundOptions:
         paper's is ``[0.6, 0.3, 0.2]``); adds the proof of mean-square stability and the exact long-run RMS
         along it for i.i.d. uniform delays (``netsus.control.random_delay.receiver_path_certificate``, about
         1 min). Empty (default): skipped
-    trigger_proof : receiver route only: ``"integral"`` or ``"relative"`` proves the receiver behind that event
-        trigger with epsilon = ``silence`` (required) for i.i.d. uniform delays, every sequence of sent and
-        unsent samples the trigger admits and every constant rho (``trigger_proof_pieces`` equal pieces;
-        ``netsus.control.trigger_certificate``; "integral" is the paper's windowed trigger and covers the
-        relative one too). Absent (default): skipped; the triggers are then validated by simulation only
+    trigger_proof : receiver route only: ``"integral"``, ``"relative"`` or ``"dynamic"`` proves the receiver
+        behind that event trigger with epsilon = ``silence`` (required) for i.i.d. uniform delays, every sequence
+        of sent and unsent samples the trigger admits and every constant rho (``trigger_proof_pieces`` equal
+        pieces; ``netsus.control.trigger_certificate``; "integral" is the paper's windowed trigger and covers
+        the relative one too; "dynamic" covers all three, the dynamic trigger when lam * theta >= 1). Absent
+        (default): skipped; the triggers are then validated by simulation only
     trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; 3-6 min per
         piece on the fast network; on the paper network one rho alone takes 10 min and a piece of width 0.05
         did not finish in 30 min, so it is not practical there)

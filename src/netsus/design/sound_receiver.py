@@ -60,6 +60,7 @@ import time
 import numpy as np
 
 from .. import __version__
+from ..control.trigger_certificate import DYNAMIC_MIN_LAM_THETA
 from .errors import InfeasibleError
 from .problem import DesignProblem
 
@@ -292,10 +293,14 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                          + " and is validated for them by simulation only ([sound] trigger_proof proves them for "
                            "i.i.d. delays).")
     else:
-        triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} (the "
-                         f"{trc['trigger']['kind']} trigger" + (" and the relative one" if trc['trigger']['kind'] ==
-                                                               "integral" else "") +
-                         "), not for every delay pattern; the dynamic trigger is validated by simulation only.")
+        kind = trc["trigger"]["kind"]
+        covered = {"relative": "the relative trigger", "integral": "the integral trigger and the relative one",
+                   "dynamic": (f"the dynamic trigger with lam * theta >= {DYNAMIC_MIN_LAM_THETA:g}, the integral "
+                               f"trigger and the relative one")}[kind]
+        triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} ({covered}), "
+                         f"not for every delay pattern" + ("." if kind == "dynamic" else
+                                                           "; the dynamic trigger is validated by simulation only "
+                                                           "([sound] trigger_proof = \"dynamic\" proves it)."))
     not_proven = [
         triggers_line,
         "A rho that moves between pieces is not covered (rho_pieces > 1); no rate of change is certified"
@@ -355,6 +360,8 @@ def _trigger_verdicts(trc: dict | None) -> dict:
         verdict = (f"certified for i.i.d. uniform delays with epsilon <= {eps:g} (not for every delay pattern): Wk RMS "
                    f"at most {trc['ratio']:.4f} x passive for every constant rho")
         out["relative"] = verdict
-        if kind == "integral":
+        if kind in ("integral", "dynamic"):
             out["integral"] = verdict + " (window since the last sent sample, rhs the samples' sum, any h_M)"
+        if kind == "dynamic":
+            out["dynamic"] = verdict + f" (lam * theta >= {DYNAMIC_MIN_LAM_THETA:g}, internal variable starting at 0)"
     return out
