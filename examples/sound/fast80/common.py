@@ -110,7 +110,6 @@ class FastWalks:
         # the shifted buffer), so yt = A0[ib + j] for k = 0 and the identity row otherwise
         ib = self.npl + nc + 1
         self.yt = {}
-        n = mdl.n
         for (k, j), (A0, _A1) in self.base.items():
             self.yt[(k, j)] = A0[ib + j].copy()
 

@@ -36,7 +36,8 @@ waits for the one ahead, so it arrives by ``l h + max_(j <= l) tau_j <= l h + ta
 deadline; with every sample sent the rule never fires and the receiver is the one without it, which is
 the system the LMI is solved for (``tests/design/test_sound_receiver.py`` checks in the simulator that
 the two give the same force, sample for sample). Under an event trigger the rule acts; ``[sound]
-trigger_proof = "integral"`` (or ``"relative"``) proves that loop too, for i.i.d. uniform delays and every
+trigger_proof = "integral"`` (or ``"relative"``, or ``"dynamic"``, which covers the dynamic trigger with
+``lam theta >= 1`` and the other two) proves that loop too, for i.i.d. uniform delays and every
 constant rho (:func:`netsus.control.trigger_certificate.certify_receiver_trigger` on ``trigger_proof_pieces``
 pieces, with epsilon = ``silence``); without it the triggered loop is validated by simulation only.
 
