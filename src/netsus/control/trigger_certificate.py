@@ -103,7 +103,7 @@ KEEP = 0.1
 def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output: str = "wk", rho_range=(0.2, 1.0),
                              margin: float = 1e-5, sent_only: bool = False, trigger: str = "integral",
                              solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
-    """Prove the bound of the module docstring for ``ctrl`` behind ``trigger`` (relative or integral) with
+    """Prove the bound of the module docstring for ``ctrl`` behind ``trigger`` (relative, integral or dynamic) with
     ``epsilon``.
 
     ``ctrl``: a stationary-gain :class:`netsus.control.timestamped.TimeStampedLQG` with the silence rule
