@@ -12,8 +12,8 @@
   trigger epsilon), and not for a smaller one;
 * the dynamic trigger's IQC (every horizon's sum, sent samples included, when ``lam * theta >= 1``) holds for
   the production trigger in a simulation, a run of unsent samples alone does not keep its sector, and with
-  ``lam * theta < 1`` the horizon's sum goes positive; the dynamic proof's bound lies above the integral one
-  (it covers more) and above the simulated loop behind the dynamic trigger; ``proof_covers`` maps each
+  ``lam * theta < 1`` the horizon's sum goes positive; the dynamic proof's bound lies above the exact
+  every-sample-sent figure and above the simulated loop behind the dynamic trigger; ``proof_covers`` maps each
   trigger to the proofs that cover it;
 * bad input is refused.
 (The chain it is built on is checked against the receiver's own processing in
@@ -154,19 +154,21 @@ def short():
     return ctrl, bp
 
 
-def test_dynamic_proof_covers_more_and_bounds_the_simulation(short):
-    """The dynamic proof asks more (the sent samples' term), so its bound is no smaller than the integral one;
-    the quarter-car simulator behind the dynamic trigger (lam theta = 9) stays under it."""
+def test_dynamic_proof_bounds_the_exact_periodic_figure_and_the_simulation(short):
+    """The dynamic proof covers every sample sent too, so its bound lies above the exact i.i.d. mean square with
+    every sample sent (the moment recursion); the quarter-car simulator behind the dynamic trigger
+    (lam theta = 9) stays under it. (On this receiver the relative, integral and dynamic proofs give 0.911562,
+    0.911572 and 0.911597: docs/design-sound-receiver.md.)"""
     from netsus.control.timestamped import simulate_timestamped
     from netsus.network import DynamicTrigger, Network, UniformDelay
     from netsus.road import ISO8608Road
     from netsus.sim import simulate
 
     ctrl, bp = short
-    integral = certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), trigger="integral")
     dynamic = certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), trigger="dynamic")
-    assert integral.proven and dynamic.proven and dynamic.info["trigger"] == {"kind": "dynamic", "epsilon": 0.316}
-    assert integral.ratio <= dynamic.ratio * (1 + 1e-6) < 1.0
+    assert dynamic.proven and dynamic.info["trigger"] == {"kind": "dynamic", "epsilon": 0.316}
+    exact = receiver_mean_squares(ctrl, bp, 1.0, ("wk",))["ratio"]["wk"]
+    assert exact <= dynamic.ratio < 1.0
     assert "mean-square stable" in dynamic.claim and "dynamic trigger" in dynamic.claim
     road = ISO8608Road("B", speed=20.0, duration=60.0, seed=11)
     trig = DynamicTrigger(epsilon=0.316, lam=0.9, theta=10.0)
