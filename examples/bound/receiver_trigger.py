@@ -1,4 +1,4 @@
-"""The fast network's regularised receiver (docs/bound.md section 13) under the integral trigger.
+"""The fast network's regularised receiver (docs/bound.md section 13) under an event trigger (integral, relative or dynamic).
 
 python examples/bound/receiver_trigger.py [r|d]EPS:H_M:SILENCE:TRAVEL_BUDGET[:LAM:THETA] [...] [--road-seed N]
                                           [--network-seed N]

@@ -270,11 +270,11 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     except DesignError as err:
         raise type(err)(f"random-delay receiver certificate, {pieces} pieces of [{lo:g}, {hi:g}]: {err}") from err
     worst = max(certs, key=lambda c: c.ratio)
-    which = (None if trigger is None else "the dynamic trigger (lam theta >= 1), the integral and the relative trigger"
-             if trigger["kind"] == "dynamic" else f"the {trigger['kind']} trigger")
+    from .trigger_certificate import COVERED
+
     sending = ("every sample sent" if trigger is None else
-               f"behind {which} with epsilon {trigger['epsilon']:g}, every sequence of sent and unsent samples it "
-               f"admits")
+               f"behind {COVERED[trigger['kind']]}, with epsilon {trigger['epsilon']:g}, every sequence of sent and "
+               f"unsent samples it admits")
     stab = ("mean-square stable" if trigger is not None and trigger["kind"] in ("integral", "dynamic") else
             "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "

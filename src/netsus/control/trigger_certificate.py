@@ -81,7 +81,7 @@ from .random_certificate import solve_jump_lmi
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "DYNAMIC_MIN_LAM_THETA"]
+__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "COVERED", "DYNAMIC_MIN_LAM_THETA"]
 
 #: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
 #: over each run of unsent samples (the paper's integral trigger: one multiplier for all) or summed over every
@@ -91,6 +91,13 @@ TRIGGERS = ("relative", "integral", "dynamic")
 #: the dynamic trigger's ``lam * theta`` from which its internal variable is never clipped at an unsent sample,
 #: which is what its IQC needs (module docstring)
 DYNAMIC_MIN_LAM_THETA = 1.0
+
+#: the triggers each proof covers, in words (claims and certificates)
+COVERED = {"relative": "the relative trigger",
+           "integral": "the relative trigger and the paper's integral trigger (window since the last sent sample, "
+                       "any h_M)",
+           "dynamic": "the relative trigger, the paper's integral trigger (window since the last sent sample, any "
+                      f"h_M) and the dynamic trigger with lam theta >= {DYNAMIC_MIN_LAM_THETA:g}"}
 
 #: the factor by which the decrease asked for is raised, once, when the solver's point fails the re-check
 RETRY_FACTOR = 3.0
@@ -219,12 +226,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     cons += [t[states[i].phase] >= noise(i, outs, P, lambda A, B: cp.trace(A @ B)) for (i, _a), outs in actions.items()]
     cons += [lmi(b, P, b[6], dp, "cvxpy") >> 0 for b in blocks]
     prob = cp.Problem(cp.Minimize(cp.sum(t) / N), cons)
-    trig = ("periodic transmission" if sent_only else
-            f"the relative trigger with epsilon {eps:g}" if trigger == "relative" else
-            f"the relative trigger and the paper's integral trigger (window since the last sent sample, any h_M) "
-            f"with epsilon {eps:g}" if trigger == "integral" else
-            f"the relative trigger, the paper's integral trigger (window since the last sent sample, any h_M) and "
-            f"the dynamic trigger with lam theta >= {DYNAMIC_MIN_LAM_THETA:g}, each with epsilon {eps:g}")
+    trig = "periodic transmission" if sent_only else f"{COVERED[trigger]}, with epsilon {eps:g}"
     where = (f"{trig}, i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho "
              f"path in [{lo:g}, {hi:g}]")
     # Clarabel's point can miss the re-check by a few 1e-6 at margin 1e-5 (fast receiver over rho in [0.98, 1]:

@@ -61,7 +61,7 @@ import time
 import numpy as np
 
 from .. import __version__
-from ..control.trigger_certificate import DYNAMIC_MIN_LAM_THETA
+from ..control.trigger_certificate import COVERED, DYNAMIC_MIN_LAM_THETA
 from .errors import InfeasibleError
 from .problem import DesignProblem
 
@@ -295,10 +295,8 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                            "i.i.d. delays).")
     else:
         kind = trc["trigger"]["kind"]
-        covered = {"relative": "the relative trigger", "integral": "the integral trigger and the relative one",
-                   "dynamic": (f"the dynamic trigger with lam * theta >= {DYNAMIC_MIN_LAM_THETA:g}, the integral "
-                               f"trigger and the relative one")}[kind]
-        triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} ({covered}), "
+        triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} "
+                         f"({COVERED[kind]}), "
                          f"not for every delay pattern" + ("." if kind == "dynamic" else
                                                            "; the dynamic trigger is validated by simulation only "
                                                            "([sound] trigger_proof = \"dynamic\" proves it)."))
