@@ -270,12 +270,12 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     except DesignError as err:
         raise type(err)(f"random-delay receiver certificate, {pieces} pieces of [{lo:g}, {hi:g}]: {err}") from err
     worst = max(certs, key=lambda c: c.ratio)
-    from .trigger_certificate import COVERED
+    from .trigger_certificate import COVERED, SUMMED
 
     sending = ("every sample sent" if trigger is None else
                f"behind {COVERED[trigger['kind']]}, with epsilon {trigger['epsilon']:g}, every sequence of sent and "
                f"unsent samples it admits")
-    stab = ("mean-square stable" if trigger is not None and trigger["kind"] in ("integral", "dynamic") else
+    stab = ("mean-square stable" if trigger is not None and trigger["kind"] in SUMMED else
             "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
              f"(FIFO channel, {sending}) and every constant effectiveness in [{lo:g}, {hi:g}] (and every "

@@ -81,12 +81,16 @@ from .random_certificate import solve_jump_lmi
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "COVERED", "DYNAMIC_MIN_LAM_THETA"]
+__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_LAM_THETA"]
 
 #: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
 #: over each run of unsent samples (the paper's integral trigger: one multiplier for all) or summed over every
 #: sample, sent ones included (the dynamic trigger: one multiplier for all, also at sent samples)
 TRIGGERS = ("relative", "integral", "dynamic")
+
+#: the proofs with one multiplier common to every inequality (an integral quadratic constraint summed over the
+#: horizon): they prove mean-square stability, not a decrease per tick
+SUMMED = ("integral", "dynamic")
 
 #: the dynamic trigger's ``lam * theta`` from which its internal variable is never clipped at an unsent sample,
 #: which is what its IQC needs (module docstring)
@@ -178,7 +182,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         Qs[i] = Q
 
     verts = sorted({lo, hi})
-    common = cp.Variable(nonneg=True) if trigger in ("integral", "dynamic") else None
+    common = cp.Variable(nonneg=True) if trigger in SUMMED else None
     blocks = []                                      # (src, action, rs, rt, ys, [(p, dst, As, Fs)], tau)
     for (i, a), outs in sorted(actions.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
         # the multiplier: at an unsent sample always; at a sent one only for "dynamic" (its IQC counts the
@@ -261,7 +265,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
     proven_margin = delta + min(v for k, v in margins.items() if k.startswith("state"))
     stab = ("mean-square stable (without road input the sum over ticks of E|state|^2 is finite)"
-            if trigger in ("integral", "dynamic") and not sent_only else "mean-square exponentially stable")
+            if trigger in SUMMED and not sent_only else "mean-square exponentially stable")
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
              f"(FIFO channel), {trig} (every sequence of sent and unsent samples it admits, unsent ones used by the "
              f"silence rule) and every effectiveness path in [{lo:g}, {hi:g}] constant over each controller tick: "
