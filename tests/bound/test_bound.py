@@ -121,3 +121,25 @@ def test_infeasible_budgets_fail_with_a_clear_message():
     p = BoundProblem(sample_period=0.02, delay_min=0.05, delay_max=0.05, budget_travel=0.99, budget_tyre=0.995)
     with pytest.raises(ValueError, match=r"no controller with this information meets the budgets.*budget\.travel"):
         bound(p, objectives=("wk",))
+
+
+def test_we_budget_is_met_and_its_figures_survive_monte_carlo():
+    # the fast network (h 5 ms, a constant 5 ms delay): a budget of 0.95 x passive binds (the Wk-optimal
+    # controller under an idle We budget has more), costs Wk, and its controller's We figure (the separation
+    # formula) agrees with a brute-force simulation of the 15-state plant
+    base = dict(sample_period=0.005, delay_min=0.005, delay_max=0.005)
+    free = bound(BoundProblem(**base, budget_we=10.0), objectives=("wk",))
+    r = bound(BoundProblem(**base, budget_we=0.95), objectives=("wk",))
+    att, pas = r.dual["wk"]["min"]["attained"], r.passive
+    assert att["we"] <= 0.95 * pas["we"] * (1 + 1e-6)
+    assert free.dual["wk"]["min"]["attained"]["we"] > 0.95 * pas["we"]     # so the budget binds
+    assert r.dual["wk"]["min"]["lambda"]["we"] > 0 and r.bound["wk"] > free.bound["wk"]
+    assert r.dual["wk"]["min"]["gap_pct"] < 1e-2
+    assert "We-weighted acceleration 0.95 x passive" in r.summary()
+    s = r.settings
+    mc = simulate_closed_loop(r.tick.model, r.controllers[("wk", "min")], T=1 / s["controller_rate"],
+                              N=s["ticks_per_sample"], d=round(s["delay_min_used"] * s["controller_rate"]),
+                              duration=12.0, burn_in=2.0, runs=32, substeps=4, seed=3)
+    assert abs(mc.ms["we"] - att["we"] ** 2) < 4 * mc.stderr["we"] + 0.01 * att["we"] ** 2
+    with pytest.raises(ValueError, match="budget.we"):
+        BoundProblem(budget_we=0.0)

@@ -18,7 +18,7 @@ def setup():
     m = augmented_model()
     pm = m.passive_ms
     tick = discretise(m, T)
-    w = np.array([0.0, 1 / pm["wk"], 0.8 / pm["travel"], 0.3 / pm["tyre"], 1e-10])
+    w = np.array([0.0, 1 / pm["wk"], 0.8 / pm["travel"], 0.3 / pm["tyre"], 1e-10, 0.0])   # over OUTPUTS
     return m, pm, tick, w
 
 

@@ -56,6 +56,7 @@ def test_design_problem_aliases(tmp_path):
     ("[network]\nh = 0.02\nsample_period = 0.02\n", "both"),
     ("[budget]\ntravle = 2\n", "unknown key"),
     ("[budget]\ntravel = 0\n", "budget.travel"),
+    ("[budget]\nwe = -1\n", "budget.we"),
     ("[road]\nclass = 'Q'\n", "ISO 8608"),
     ("[network]\nsample_period = 0.001\n", "shorter than the controller period"),
     ("[bound]\ninformation = 'psychic'\n", "information"),

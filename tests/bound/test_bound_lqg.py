@@ -14,7 +14,7 @@ def setup():
     m = augmented_model()
     pm = m.passive_ms
     tick = discretise(m, 1 / 400)
-    w = np.array([0.0, 1 / pm["wk"], 0.8 / pm["travel"], 0.3 / pm["tyre"], 1e-10])
+    w = np.array([0.0, 1 / pm["wk"], 0.8 / pm["travel"], 0.3 / pm["tyre"], 1e-10, 0.0])   # over OUTPUTS
     return m, pm, tick, w
 
 
@@ -62,7 +62,7 @@ def test_continuous_time_limit_matches_python_control_lqg():
     # the sampled LQG cost converges to the continuous LQG (python-control lqr + lqe)
     m = augmented_model()
     pm = m.passive_ms
-    w = np.array([0.2 / pm["acc"], 1 / pm["wk"], 1 / pm["travel"], 0.3 / pm["tyre"], 1e-8])
+    w = np.array([0.2 / pm["acc"], 1 / pm["wk"], 1 / pm["travel"], 0.3 / pm["tyre"], 1e-8, 0.0])
     Q = sum(w[i] * np.outer(m.Cz[i], m.Cz[i]) for i in range(5))
     S = sum(w[i] * m.Cz[i][:, None] * m.Dz[i][0] for i in range(5))
     R = np.atleast_2d(sum(w[i] * m.Dz[i][0] ** 2 for i in range(5)))

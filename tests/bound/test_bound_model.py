@@ -100,3 +100,35 @@ def test_bad_road_inputs_raise():
         augmented_model(cutoff_low=20.0, cutoff_high=10.0)
     with pytest.raises(ValueError, match="ISO 8608"):
         road_velocity_intensity("Z", 20.0)
+
+
+def _iso_we(f):
+    """ISO 2631-1:1997 Annex A, Table A.2, We written out here (not from netsus.metrics): band limits
+    f1 = 0.4 Hz, f2 = 100 Hz (Q1 = Q2 = 1/sqrt 2) and the a-v transition f3 = f4 = 1 Hz, Q4 = 0.63."""
+    s = 2j * np.pi * np.asarray(f, float)
+    w1, w2, w3, w4, q = 2 * np.pi * 0.4, 2 * np.pi * 100.0, 2 * np.pi * 1.0, 2 * np.pi * 1.0, 1 / math.sqrt(2)
+    hh = 1 / (1 + w1 / (q * s) + (w1 / s) ** 2)
+    hl = 1 / (1 + s / (q * w2) + (s / w2) ** 2)
+    ht = (1 + s / w3) / (1 + s / (0.63 * w4) + (s / w4) ** 2)
+    return hh * hl * ht
+
+
+def test_we_branch_is_the_iso2631_we_weighting_and_leaves_the_rest():
+    from netsus.metrics.weighting import frequency_response
+
+    m0, m = augmented_model(), augmented_model(we=True)
+    assert (m0.n, m.n) == (13, 15) and m.has_we and not m0.has_we
+    f = np.array([0.2, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 60.0])
+    we = _freq_response(m, OUTPUTS.index("we"), f) / _freq_response(m, OUTPUTS.index("acc"), f)
+    np.testing.assert_allclose(we, _iso_we(f), rtol=1e-9)                      # gain and phase
+    np.testing.assert_allclose(np.abs(we), np.abs(frequency_response("We", f)), rtol=1e-9)
+    p0, p = m0.passive_ms, m.passive_ms
+    for k in OUTPUTS:
+        if k != "we":
+            assert p[k] == pytest.approx(p0[k], rel=1e-10, abs=1e-300), k
+    assert p0["we"] == 0.0
+    # the passive We mean square against the frequency-domain integral of the closed form
+    fg = np.logspace(-3, 4, 40001)
+    val = np.trapezoid(np.abs(_freq_response(m, OUTPUTS.index("acc"), fg) * _iso_we(fg)) ** 2 * m.q / np.pi
+                       * 2 * np.pi, fg)
+    assert val == pytest.approx(p["we"], rel=2e-3)

@@ -223,10 +223,22 @@ def test_missed_budget_is_infeasible():
         design(_small(design_travel_budget=1.1))
 
 
+def test_missed_we_budget_is_infeasible():
+    # the fast receiver's gain designed to an idle We budget keeps the Wk objective's We of 1.027 x passive
+    p = _small(design_we_budget=1.0)
+    p = p.replace(objective_spec=dc.replace(p.objective_spec, we_rms_budget=0.9))
+    with pytest.raises(InfeasibleError, match=r"RMS We-weighted acceleration is 1\.02\d+ x passive, above its budget "
+                                              r"0\.9; lower \[sound\] design_we_budget"):
+        design(p)
+
+
 def test_design_problem_budget_maps_to_the_bound():
     p = _small()
     assert math.isclose(bound_problem(p, 0.9, 0.95).budget_travel, 0.9)
     assert bound_problem(p, 0.9, 0.95).budget_tyre == 0.95
+    assert bound_problem(p).budget_we is None                       # no We budget: the 13-state model
+    we = p.replace(objective_spec=dc.replace(p.objective_spec, we_rms_budget=1.0))
+    assert bound_problem(we).budget_we == 1.0 and bound_problem(we, we_budget=0.95).budget_we == 0.95
 
 
 def test_example_scenario_runs_the_shipped_certified_receiver():

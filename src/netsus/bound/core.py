@@ -42,13 +42,14 @@ __all__ = ["BoundResult", "bound", "bound_sweep", "plot_bound_sweep", "LAMBDA_FO
 LAMBDA_FORCE_MIN = 1e-6
 
 _OBJ = {"wk": "wk", "rms": "acc"}   # report key -> model output
-_REPORT_NAME = {"travel": "travel", "tyre": "tyre_load", "force": "force", "acc": "acceleration"}
+_REPORT_NAME = {"travel": "travel", "tyre": "tyre_load", "force": "force", "acc": "acceleration", "we": "we"}
 
 
 def _metrics(ms: dict) -> dict:
     return {"rms": math.sqrt(ms["acc"]), "wk": math.sqrt(ms["wk"]),
             "travel_rms": math.sqrt(ms["travel"]), "tyre_rms": math.sqrt(ms["tyre"]),
-            "force_rms": math.sqrt(ms["force"])}
+            "force_rms": math.sqrt(ms["force"]),
+            **({"we": math.sqrt(ms["we"])} if ms.get("we", 0.0) > 0 else {})}
 
 
 def _improvement(passive: dict, value: dict) -> dict:
@@ -103,6 +104,8 @@ class BoundResult:
                   f"force {s['budget_force_rms']:g} N RMS")
         if s.get("budget_acceleration") is not None:
             budget += f", unweighted acceleration {s['budget_acceleration']:g} x passive (Wk objective)"
+        if s.get("budget_we") is not None:
+            budget += f", We-weighted acceleration {s['budget_we']:g} x passive"
         lines = [
             f"netsus bound: ISO 8608 class {s['road_class']} at {s['speed']:g} m/s, "
             f"h = {1e3 * s['sample_period_used']:g} ms, delay {1e3 * s['delay_min_used']:g}"
@@ -153,11 +156,11 @@ class BoundResult:
 
 
 def tick_model(problem: BoundProblem):
-    """``(model, tick)``: the problem's augmented model (quarter car, road, Wk filter; eq. 2 and
-    :func:`netsus.bound.model.augmented_model`) and its exact discretisation at the controller period
-    (:func:`netsus.bound.model.discretise`)."""
+    """``(model, tick)``: the problem's augmented model (quarter car, road, Wk filter, and the We branch
+    when the problem has a We budget; eq. 2 and :func:`netsus.bound.model.augmented_model`) and its exact
+    discretisation at the controller period (:func:`netsus.bound.model.discretise`)."""
     model = augmented_model(problem.vehicle(), problem.road_class, problem.speed,
-                            problem.cutoff_high, problem.cutoff_low)
+                            problem.cutoff_high, problem.cutoff_low, we=problem.budget_we is not None)
     tick = discretise(model, problem.controller_period)
     return model, tick
 
@@ -170,6 +173,10 @@ def budgets_ms(problem: BoundProblem, pm: dict) -> dict:
          "force": problem.budget_force_rms ** 2}
     if problem.budget_acceleration is not None:
         b["acc"] = problem.budget_acceleration ** 2 * pm["acc"]
+    if problem.budget_we is not None:
+        if not pm.get("we", 0.0) > 0:
+            raise ValueError("budget.we needs the model's We branch (augmented_model(..., we=True))")
+        b["we"] = problem.budget_we ** 2 * pm["we"]
     return b
 
 
@@ -359,6 +366,7 @@ def bound(problem: BoundProblem, objectives=("wk", "rms")) -> BoundResult:
         "budget_travel": problem.budget_travel, "budget_tyre": problem.budget_tyre,
         "budget_force_rms": problem.budget_force_rms,
         "budget_acceleration": problem.budget_acceleration,
+        "budget_we": problem.budget_we,
         "sensor_noise_rms": problem.sensor_noise_rms, "information": problem.information,
         "lambda_force_min": LAMBDA_FORCE_MIN,
         "objectives": list(objectives),

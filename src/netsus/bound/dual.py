@@ -7,6 +7,7 @@ Primal problem (over *all* causal controllers with the given information)::
                E[F^2]   <= (b_tyre   RMS_tyre,passive)^2
                E[u^2]   <= U^2                                (force budget)
                E[zs''^2] <= (b_acc RMS_acc,passive)^2         (optional, objective wk)
+               E[a_we^2] <= (b_we RMS_we,passive)^2           (optional: ISO 2631-1 We-weighted zs'')
 
 with ``o`` the objective output (``wk`` or ``acc``) and all expectations
 continuous-time averages. For multipliers ``lambda >= 0`` the dual function::
@@ -36,8 +37,10 @@ from .model import OUTPUTS, TickModel
 __all__ = ["DualSolution", "dual_function", "maximise_dual", "lqr_weights"]
 
 #: constraint outputs in multiplier order; a problem uses those present in its budgets
-_CONSTRAINTS = ("travel", "tyre", "force", "acc")
-_START = {"travel": 0.5, "tyre": 0.5, "force": None, "acc": 0.1}
+_CONSTRAINTS = ("travel", "tyre", "force", "acc", "we")
+_BUDGET_KEYS = {"travel": "budget.travel", "tyre": "budget.tyre_load", "acc": "budget.acceleration",
+                "we": "budget.we"}
+_START = {"travel": 0.5, "tyre": 0.5, "force": None, "acc": 0.1, "we": 0.1}
 
 
 def _constraints(objective: str, budgets_ms: dict) -> tuple:
@@ -71,7 +74,7 @@ class DualSolution:
 def lqr_weights(objective: str, lam: np.ndarray, ref_ms: float, budgets_ms: dict) -> np.ndarray:
     """The Lagrangian's weights on the mean squares of :data:`netsus.bound.model.OUTPUTS`: ``1 / ref_ms``
     on the objective plus ``lam_c / budget_c`` on each budgeted output (``lam`` in the order travel, tyre,
-    force, acc of those present in ``budgets_ms``; normalised units, passive objective = 1)."""
+    force, acc, we of those present in ``budgets_ms``; normalised units, passive objective = 1)."""
     w = np.zeros(len(OUTPUTS))
     w[OUTPUTS.index(objective)] += 1.0 / ref_ms
     for lc, c in zip(lam, _constraints(objective, budgets_ms)):
@@ -85,7 +88,7 @@ _weights = lqr_weights                             # the name used inside the pa
 def dual_function(tick: TickModel, est: Estimator, objective: str, lam, ref_ms: float,
                   budgets_ms: dict):
     """``(g(lambda), gradient, mean squares, L)``; ``lam`` in the order of the budgets used
-    (travel, tyre, force, acc; those present in ``budgets_ms``)."""
+    (travel, tyre, force, acc, we; those present in ``budgets_ms``)."""
     lam = np.asarray(lam, float)
     w = _weights(objective, lam, ref_ms, budgets_ms)
     L = lqr_gain(tick, w)
@@ -134,8 +137,8 @@ def maximise_dual(tick: TickModel, est: Estimator, objective: str, ref_ms: float
             raise ValueError(
                 f"the dual ascent for {objective!r} broke down at multipliers "
                 f"{dict(zip(cons, np.round(lam, 6).tolist()))} (the LQR step failed: {err}): {why}; "
-                f"budgets (mean squares) { {c: budgets_ms[c] for c in cons} }: loosen budget.travel / "
-                f"budget.tyre_load (multiples of passive RMS)") from err
+                f"budgets (mean squares) { {c: budgets_ms[c] for c in cons} }: loosen "
+                f"{' / '.join(_BUDGET_KEYS[c] for c in cons if c != 'force')} (multiples of passive RMS)") from err
         count[0] += 1
         if g > best["g"]:
             best.update(g=g, lam=lam.copy(), ms=ms, L=L)

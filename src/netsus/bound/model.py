@@ -6,8 +6,10 @@ The augmented plant (see ``docs/bound.md`` for the derivation)::
     r'   = A_r r + B_r xi,   w = C_r r          ISO 8608 road velocity, xi white
     x_w' = A_w x_w + B_w (C1 x + D1 u)          ISO 2631-1 Wk filter on zs''
     a_wk = C_w x_w                              (Wk is strictly proper: no feed-through)
+    x_e' = A_e x_e + B_e C_b x_w[:4]            optional (``we=True``): the We branch
+    a_we = C_e x_e
 
-with ``xbar = [x; r; x_w]``, ``xbar' = Abar xbar + Bbar u + Gbar xi`` and
+with ``xbar = [x; r; x_w]`` (``[x; r; x_w; x_e]`` with the We branch), ``xbar' = Abar xbar + Bbar u + Gbar xi`` and
 ``E[xi(t) xi(s)] = q delta(t - s)``.
 
 The outputs whose continuous-time mean squares the bound uses, all linear in
@@ -18,6 +20,16 @@ The outputs whose continuous-time mean squares the bound uses, all linear in
     travel = x1 = zs - zu
     tyre   = -kt x2 - ct (x4 - w)               dynamic tyre load [N]
     force  = u                                  actuator force [N]
+    we     = a_we                               ISO 2631-1 We-weighted zs'' (zero row without
+                                                the We branch)
+
+The We branch: ISO 2631-1 (Annex A, Table A.2) gives Wk and We the same band limits
+(f1 = 0.4 Hz high-pass, f2 = 100 Hz low-pass, Q = 1/sqrt 2), so We = H_band Ht_We with
+H_band the first two sections of the Wk cascade, whose four states come first in ``x_w``:
+the branch adds only the two states of Ht_We (f3 = f4 = 1 Hz, Q4 = 0.63), driven by
+``C_b x_w[:4]`` (the band-limited acceleration; the band sections are strictly proper together).
+A budget on it (``netsus.bound`` ``[budget] we``) limits the energy the Wk objective moves to
+1-4 Hz, which Wk forgives and We (the pitch and roll weighting) does not.
 
 Discretisation over the controller period ``T`` with the input held
 (Van Loan, IEEE TAC 23(3), 1978): ``Phi``, ``Gamma``, the noise covariance
@@ -40,10 +52,10 @@ from ..vehicle import quarter_car as _quarter_car
 from .roadpsd import road_velocity_intensity
 
 __all__ = ["OUTPUTS", "AugmentedModel", "TickModel", "augmented_model", "discretise",
-           "wk_sections", "van_loan_gramian", "with_effectiveness"]
+           "wk_sections", "we_branch", "van_loan_gramian", "with_effectiveness"]
 
 #: output names, in the row order of ``AugmentedModel.Cz``
-OUTPUTS = ("acc", "wk", "travel", "tyre", "force")
+OUTPUTS = ("acc", "wk", "travel", "tyre", "force", "we")
 
 
 def wk_sections() -> list[tuple[np.ndarray, np.ndarray]]:
@@ -60,6 +72,23 @@ def wk_sections() -> list[tuple[np.ndarray, np.ndarray]]:
     num, den = _w.weighting_tf("Wk")  # pragma: no cover - older metrics module
     sos = ssig.tf2sos(num, den, analog=True)  # type: ignore[call-arg]
     return [(s[:3], s[3:]) for s in sos]
+
+
+def we_branch() -> tuple[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """``(k, (A_e, B_e, C_e, D_e))``: the We weighting (ISO 2631-1 Table A.2) as the first ``k`` sections of
+    the Wk cascade (:func:`wk_sections`; the band limits the two share) followed by the state space of the
+    remaining We sections. Raises if the two weightings' leading sections differ (they may not share)."""
+    from ..metrics import weighting as _w
+
+    wk = wk_sections()
+    we = [(np.asarray(n, float), np.asarray(d, float)) for n, d in _w.weighting_sections("We")]
+    k = 0
+    while (k < min(len(wk), len(we)) and wk[k][0].shape == we[k][0].shape and np.allclose(wk[k][0], we[k][0])
+           and np.allclose(wk[k][1], we[k][1])):
+        k += 1
+    if k != 2:                                                   # pragma: no cover - fixed by the standard
+        raise ValueError(f"the We weighting shares {k} leading sections with Wk, not the two band limits")
+    return k, _cascade(we[k:])
 
 
 def _section_ss(num: np.ndarray, den: np.ndarray):
@@ -88,7 +117,7 @@ def _cascade(sections) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 class AugmentedModel:
     """Continuous augmented plant ``xbar' = A xbar + B u + G xi`` (xi white, intensity q).
 
-    ``Cz`` (5 x n), ``Dz`` (5 x 1): rows :data:`OUTPUTS`. ``Cy``, ``Dy``: the
+    ``Cz`` (6 x n), ``Dz`` (6 x 1): rows :data:`OUTPUTS` (the ``we`` row zero without the We branch). ``Cy``, ``Dy``: the
     accelerometer ``y = zs'' = Cy xbar + Dy u``. ``passive_ms``: mean squares of
     the outputs with ``u = 0`` (continuous Lyapunov equation). States are
     balanced by a diagonal similarity; ``scale`` holds it (``xbar_phys =
@@ -111,6 +140,11 @@ class AugmentedModel:
     def n(self) -> int:
         return self.A.shape[0]
 
+    @property
+    def has_we(self) -> bool:
+        """Whether the model carries the We branch (otherwise its ``we`` output row is zero)."""
+        return bool(np.any(self.Cz[OUTPUTS.index("we")] != 0))
+
     def output_index(self, name: str) -> int:
         return OUTPUTS.index(name)
 
@@ -126,8 +160,9 @@ class AugmentedModel:
 
 
 def augmented_model(vehicle=None, road_class: str = "B", speed: float = 20.0,
-                    cutoff_high: float = 10.0, cutoff_low: float = 0.0) -> AugmentedModel:
-    """Build the augmented model of quarter car, ISO 8608 road velocity and Wk filter.
+                    cutoff_high: float = 10.0, cutoff_low: float = 0.0, we: bool = False) -> AugmentedModel:
+    """Build the augmented model of quarter car, ISO 8608 road velocity and Wk filter (and, with
+    ``we=True``, the two-state We branch of the module docstring).
 
     Parameters
     ----------
@@ -140,6 +175,8 @@ def augmented_model(vehicle=None, road_class: str = "B", speed: float = 20.0,
         the tyre-damper term ``ct w`` of the tyre load finite.
     cutoff_low : spatial frequency n_lo [cycles/m] of a first-order high-pass on
         the road velocity (0 = none), giving Gd(n) ~ 1/(n^2 + n_lo^2).
+    we : add the We branch and the ``we`` output (default False: the 13-state model of the shipped
+        designs; every output but ``we`` is the same either way)
 
     Notes
     -----
@@ -176,22 +213,36 @@ def augmented_model(vehicle=None, road_class: str = "B", speed: float = 20.0,
         raise ValueError("the Wk weighting must be strictly proper")  # pragma: no cover
     A, B, B1, C1, D1 = qc.A, qc.B, qc.B1, qc.C1, qc.D1
     n4, nr, nw = 4, Ar.shape[0], Aw.shape[0]
-    n = n4 + nr + nw
+    if we:
+        k, (Ae, Be, Ce, De) = we_branch()
+        _Ab, _Bb, Cb, Db = _cascade(wk_sections()[:k])
+        nb, ne = _Ab.shape[0], Ae.shape[0]
+        if np.any(np.abs(Db) > 0) or np.any(np.abs(De) > 0):
+            raise ValueError("the We weighting must be strictly proper")  # pragma: no cover
+    else:
+        ne = 0
+    n = n4 + nr + nw + ne
     Abar = np.zeros((n, n))
     Abar[:4, :4] = A
     Abar[:4, 4:4 + nr] = B1 @ Cr
     Abar[4:4 + nr, 4:4 + nr] = Ar
-    Abar[4 + nr:, :4] = Bw @ C1
-    Abar[4 + nr:, 4 + nr:] = Aw
-    Bbar = np.vstack([B, np.zeros((nr, 1)), Bw @ D1])
-    Gbar = np.vstack([np.zeros((4, 1)), Br, np.zeros((nw, 1))])
-    Cy = np.hstack([C1, np.zeros((1, nr + nw))])
+    Abar[4 + nr:4 + nr + nw, :4] = Bw @ C1
+    Abar[4 + nr:4 + nr + nw, 4 + nr:4 + nr + nw] = Aw
+    i0 = 4 + nr + nw                                   # first We-branch state
+    if ne:
+        Abar[i0:, 4 + nr:4 + nr + nb] = Be @ Cb            # driven by the band-limited zs''
+        Abar[i0:, i0:] = Ae
+    Bbar = np.vstack([B, np.zeros((nr, 1)), Bw @ D1, np.zeros((ne, 1))])
+    Gbar = np.vstack([np.zeros((4, 1)), Br, np.zeros((nw + ne, 1))])
+    Cy = np.hstack([C1, np.zeros((1, nr + nw + ne))])
     Dy = D1.copy()
-    Cz = np.zeros((5, n))
-    Dz = np.zeros((5, 1))
+    Cz = np.zeros((len(OUTPUTS), n))
+    Dz = np.zeros((len(OUTPUTS), 1))
     Cz[0] = Cy[0]
     Dz[0] = Dy[0]
-    Cz[1, 4 + nr:] = Cw[0]
+    Cz[1, 4 + nr:4 + nr + nw] = Cw[0]
+    if ne:
+        Cz[OUTPUTS.index("we"), i0:] = Ce[0]
     Cz[2, 0] = 1.0
     Cz[3, :4] = qc.C_tyre[0]
     Cz[3, 4:4 + nr] = (qc.D_tyre_w @ Cr)[0]
@@ -203,7 +254,7 @@ def augmented_model(vehicle=None, road_class: str = "B", speed: float = 20.0,
     Sinv = 1.0 / s
     Abal = (Sinv[:, None] * Abar) * s[None, :]
     names = ("suspension_deflection", "tyre_deflection", "sprung_velocity", "unsprung_velocity",
-             *rnames, *(f"wk{i}" for i in range(nw)))
+             *rnames, *(f"wk{i}" for i in range(nw)), *(f"we{i}" for i in range(ne)))
     return AugmentedModel(
         A=Abal, B=Sinv[:, None] * Bbar, G=Sinv[:, None] * Gbar, q=q,
         Cz=Cz * s[None, :], Dz=Dz, Cy=Cy * s[None, :], Dy=Dy, scale=s,
@@ -248,8 +299,8 @@ class TickModel:
     Phi: np.ndarray
     Gamma: np.ndarray
     Qd: np.ndarray
-    M: np.ndarray          # (5, n+1, n+1)
-    noise_int: np.ndarray  # (5,)
+    M: np.ndarray          # (len(OUTPUTS), n+1, n+1)
+    noise_int: np.ndarray  # (len(OUTPUTS),)
     model: AugmentedModel
 
 

@@ -11,6 +11,7 @@ TOML layout (``examples/bound/paper_network.toml``)::
     [budget]   travel = 1.0, tyre_load = 1.0      multiples of passive RMS
                force_rms = 10000                  [N], optional
                acceleration = 1.0                 unweighted RMS zs'', x passive, optional
+               we = 1.0                           ISO 2631-1 We-weighted RMS zs'', x passive, optional
     [sensor]   noise_rms = 0.0                    [m/s^2] per sample, optional
     [bound]    information = "output"             or "state" (ideal full state)
     [sweep]    sample_periods = [...], delays = [...]   [s], optional
@@ -54,6 +55,9 @@ class BoundProblem:
         what the optimum uses; it keeps the problem well posed)
     budget_acceleration : unweighted RMS zs'' allowed to the Wk-optimal
         controller, multiple of passive (default None: no limit)
+    budget_we : ISO 2631-1 We-weighted RMS zs'' allowed, multiple of passive (default None: no limit
+        and no We branch in the model, :func:`netsus.bound.model.augmented_model`); it keeps the Wk
+        objective from moving body acceleration into 1-4 Hz, where the pitch weighting We is large
     sensor_noise_rms : accelerometer noise per sample [m/s^2] (default 0)
     information : "output" (the accelerometer) or "state" (ideal, every state)
     """
@@ -72,6 +76,7 @@ class BoundProblem:
     budget_tyre: float = 1.0
     budget_force_rms: float = 1e4
     budget_acceleration: float | None = None
+    budget_we: float | None = None
     sensor_noise_rms: float = 0.0
     information: str = "output"
     sweep_sample_periods: tuple | None = None
@@ -103,6 +108,8 @@ class BoundProblem:
         if self.budget_acceleration is not None:
             s(self, "budget_acceleration",
               v.positive("budget.acceleration", self.budget_acceleration, "x passive"))
+        if self.budget_we is not None:
+            s(self, "budget_we", v.positive("budget.we", self.budget_we, "x passive"))
         s(self, "sensor_noise_rms", v.nonnegative("sensor.noise_rms", self.sensor_noise_rms, "m/s^2"))
         if self.information not in ("output", "state"):
             raise ValueError(f"bound.information = {self.information!r}; allowed: 'output', 'state'")
@@ -201,9 +208,10 @@ def problem_from_dict(data: dict, source: str = "") -> BoundProblem:
             kw[key] = road[key]
 
     bud = data.get("budget", {}) or {}
-    _check_keys(bud, {"travel", "tyre_load", "force_rms", "acceleration"}, "budget")
+    _check_keys(bud, {"travel", "tyre_load", "force_rms", "acceleration", "we"}, "budget")
     for key, name in (("travel", "budget_travel"), ("tyre_load", "budget_tyre"),
-                      ("force_rms", "budget_force_rms"), ("acceleration", "budget_acceleration")):
+                      ("force_rms", "budget_force_rms"), ("acceleration", "budget_acceleration"),
+                      ("we", "budget_we")):
         if key in bud:
             kw[name] = bud[key]
 

@@ -299,6 +299,8 @@ class SoundOptions:
         is designed to (absent: the objective's travel_rms_budget / tyre_rms_budget, which the exact
         random-delay figures must meet); a design budget a little below the objective's leaves room for
         the robust filter (``netsus.control.TimeStampedLQG.from_bound``, docs/design-sound-receiver.md)
+    design_we_budget : receiver route only, with ``[objective] we_rms_budget``: the We-weighted RMS budget
+        [x passive] of the LQR gain (absent: the objective's)
     random_delay_pieces : receiver route only: also prove the mean-square bound for i.i.d. uniform delays
         on this many equal pieces of the effectiveness interval (``netsus.control.random_certificate``);
         0 (default) skips it (it costs about 4 min per piece on the paper network)
@@ -340,6 +342,7 @@ class SoundOptions:
     silence: float | None = None
     design_travel_budget: float | None = None
     design_tyre_budget: float | None = None
+    design_we_budget: float | None = None
     random_delay_pieces: int = 0
     path_proof: tuple[float, ...] = ()
     trigger_proof: str | None = None
@@ -388,7 +391,8 @@ class SoundOptions:
         for name, unit, check in (("force_scale", "N", v.positive), ("force_noise", "N", v.nonnegative),
                                   ("filter_sensor_noise", "m/s^2", v.nonnegative),
                                   ("design_travel_budget", "x passive", v.positive),
-                                  ("design_tyre_budget", "x passive", v.positive)):
+                                  ("design_tyre_budget", "x passive", v.positive),
+                                  ("design_we_budget", "x passive", v.positive)):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, check(f"sound.{name}", getattr(self, name), unit))
         if self.silence is not None:

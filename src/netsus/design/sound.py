@@ -294,6 +294,9 @@ def sound_design(problem, *, order: int = 6, controller: DOFController | None = 
 @register_method("sound")
 def sound_method(problem) -> MethodOutput:
     """Registry entry of ``method="sound"`` (:func:`sound_design`; M = ``problem.trigger.certified_missed``)."""
+    if problem.sound.route != "receiver" and problem.objective_spec.we_rms_budget is not None:
+        raise ValueError(f"objective.we_rms_budget = {problem.objective_spec.we_rms_budget:g} is used by the receiver "
+                         f"route only ([sound] route = \"receiver\"); the {problem.sound.route!r} route has no We filter")
     if problem.sound.route == "receiver":
         from .sound_receiver import receiver_certificate_dict, receiver_design
 

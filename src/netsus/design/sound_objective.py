@@ -52,6 +52,9 @@ class ObjectiveSpec:
     road_energy : [m s^-1/2] the L2 norm of the road velocity the peak limits must hold for
     travel_rms_budget, tyre_rms_budget : RMS on the ISO road <= budget * passive (synthesis)
     acceleration_rms_budget : unweighted RMS zs'' <= budget * passive (synthesis)
+    we_rms_budget : ISO 2631-1 We-weighted RMS zs'' <= budget * passive (receiver route only; None: no limit).
+        The Wk objective moves body acceleration into 1-4 Hz, which Wk forgives and the pitch / roll weighting
+        We does not; this budget limits that (``netsus.bound`` ``[budget] we``, docs/bound.md)
     road_class, speed : ISO 8608 road of the synthesis and of the reported RMS figures
     """
 
@@ -62,6 +65,7 @@ class ObjectiveSpec:
     travel_rms_budget: float = 1.0
     tyre_rms_budget: float = 1.0
     acceleration_rms_budget: float = 1.0
+    we_rms_budget: float | None = None
     road_class: str = "B"
     speed: float = 20.0
 
@@ -73,6 +77,8 @@ class ObjectiveSpec:
         v.positive("objective.road_energy", self.road_energy, "m s^-1/2")
         for k in ("travel_rms_budget", "tyre_rms_budget", "acceleration_rms_budget"):
             v.positive(f"objective.{k}", getattr(self, k))
+        if self.we_rms_budget is not None:
+            v.positive("objective.we_rms_budget", self.we_rms_budget, "x passive")
         v.positive("objective.speed", self.speed, "m/s")
 
     def to_dict(self) -> dict:

@@ -77,10 +77,12 @@ RECEIVER_ASSUMPTIONS = [
 ]
 
 
-def bound_problem(problem: DesignProblem, travel_budget: float | None = None, tyre_budget: float | None = None):
+def bound_problem(problem: DesignProblem, travel_budget: float | None = None, tyre_budget: float | None = None,
+                  we_budget: float | None = None):
     """The :class:`netsus.bound.BoundProblem` of ``problem`` (module docstring, step 1).
 
-    Budgets default to ``problem.objective_spec``'s RMS budgets [x passive]. The accelerometer is
+    Budgets default to ``problem.objective_spec``'s RMS budgets [x passive] (the We budget, and with it
+    the model's We branch, only when ``[objective] we_rms_budget`` is set). The accelerometer is
     noise-free (as in ``netsus bound``). Raises ``ValueError`` if a plant override has no
     counterpart in the bound's vehicle data (the two plants must be the same).
     """
@@ -97,6 +99,8 @@ def bound_problem(problem: DesignProblem, travel_budget: float | None = None, ty
                       controller_rate=1.0 / net.controller_period, road_class=spec.road_class, speed=spec.speed,
                       budget_travel=spec.travel_rms_budget if travel_budget is None else travel_budget,
                       budget_tyre=spec.tyre_rms_budget if tyre_budget is None else tyre_budget,
+                      budget_we=(None if spec.we_rms_budget is None else
+                                 spec.we_rms_budget if we_budget is None else we_budget),
                       source=f"design problem {problem.name!r}")
     veh = bp.vehicle()
     for name in ("A", "B", "B1", "C1", "D1"):
@@ -117,6 +121,9 @@ def _check_scope(problem: DesignProblem) -> None:
     if problem.trigger.certified_missed:
         raise ValueError(f"[trigger] certified_missed = {problem.trigger.certified_missed}: the receiver route "
                          f"certifies periodic transmission only (0)")
+    if problem.sound.design_we_budget is not None and problem.objective_spec.we_rms_budget is None:
+        raise ValueError(f"[sound] design_we_budget = {problem.sound.design_we_budget:g} needs [objective] "
+                         f"we_rms_budget (the We budget the exact check holds the receiver to, x passive)")
     if problem.objective != "comfort":
         raise ValueError(f"objective = {problem.objective!r}: the receiver route minimises the Wk-weighted "
                          f"acceleration; use objective = 'comfort' (--objective comfort)")
@@ -161,7 +168,8 @@ def receiver_design(problem: DesignProblem):
     bp = bound_problem(problem)
     dtr = opts.design_travel_budget or spec.travel_rms_budget
     dty = opts.design_tyre_budget or spec.tyre_rms_budget
-    bp_design = bound_problem(problem, dtr, dty)
+    dwe = opts.design_we_budget or spec.we_rms_budget
+    bp_design = bound_problem(problem, dtr, dty, dwe)
     limit = random_delay_solution(bp, "wk", "fifo")
     sol = limit if bp_design == bp else random_delay_solution(bp_design, "wk", "fifo")
     ctrl = TimeStampedLQG.from_bound(bp_design, gain="stationary", filter_effectiveness=opts.filter_effectiveness,
@@ -185,15 +193,16 @@ def receiver_design(problem: DesignProblem):
         raise InfeasibleError(f"sound receiver route: worse than passive at a constant delay of "
                               f"{worst['delay_s'] * 1e3:g} ms and rho = {worst['rho']:g} (Wk "
                               f"{worst['wk_improvement_pct']:+.3f} %)")
-    outs = ("wk", "travel", "tyre", "acc")
+    outs = ("wk", "travel", "tyre", "acc") + (("we",) if spec.we_rms_budget is not None else ())
     rand = {"rho_max": receiver_mean_squares(ctrl, bp, f.effectiveness_max, outs),
             "rho_min": receiver_mean_squares(ctrl, bp, f.effectiveness_min, outs)}
     top = rand["rho_max"]["ratio"]
-    missed = [(k, top[k], b) for k, b in (("travel", spec.travel_rms_budget), ("tyre", spec.tyre_rms_budget))
-              if top[k] > b * (1 + 1e-9)]
+    missed = [(k, top[k], b) for k, b in (("travel", spec.travel_rms_budget), ("tyre", spec.tyre_rms_budget),
+                                          ("we", spec.we_rms_budget)) if b is not None and top[k] > b * (1 + 1e-9)]
     if missed:
         k, val, b = missed[0]
-        raise InfeasibleError(f"sound receiver route: at random delays and rho = {f.effectiveness_max:g} the RMS {k} is "
+        label = {"we": "We-weighted acceleration"}.get(k, k)
+        raise InfeasibleError(f"sound receiver route: at random delays and rho = {f.effectiveness_max:g} the RMS {label} is "
                               f"{val:.4f} x passive, above its budget {b:g}; lower [sound] design_{k}_budget")
     limit_pct, achievable_pct = _limit(bp, limit)
     got_pct = rand["rho_max"]["wk_improvement_pct"]
@@ -227,9 +236,10 @@ def receiver_design(problem: DesignProblem):
         "route": "receiver", "build_seconds": t_build, "check_seconds": t_check, "solve_seconds": cert.solve_s,
         "receiver_options": {k: getattr(opts, k) for k in ("filter_effectiveness", "force_scale", "force_noise",
                                                             "filter_sensor_noise", "silence")},
-        "design_budgets": {"travel": dtr, "tyre": dty},
+        "design_budgets": {"travel": dtr, "tyre": dty, **({"we": dwe} if dwe is not None else {})},
         "bound_problem": {k: getattr(bp, k) for k in ("sample_period", "delay_min", "delay_max", "controller_rate",
-                                                      "road_class", "speed", "budget_travel", "budget_tyre")},
+                                                      "road_class", "speed", "budget_travel", "budget_tyre")
+                          + (("budget_we",) if bp.budget_we is not None else ())},
         "constant_delay": {"loops": len(rows), "all_stable": True,
                            "worst_wk_improvement_pct": worst["wk_improvement_pct"],
                            "worst_at": {"delay_s": worst["delay_s"], "rho": worst["rho"]},
@@ -237,7 +247,9 @@ def receiver_design(problem: DesignProblem):
                            "max_tyre_ratio": max(r["tyre_ratio"] for r in rows), "rows": rows},
         "random_delay": {key: {"rho": r, "wk_improvement_pct": val["wk_improvement_pct"], "ratio": dict(val["ratio"])}
                          for (key, val), r in zip(rand.items(), (f.effectiveness_max, f.effectiveness_min))},
-        "limit": {"wk_improvement_pct": limit_pct, "budgets": {"travel": bp.budget_travel, "tyre": bp.budget_tyre},
+        "limit": {"wk_improvement_pct": limit_pct,
+                  "budgets": {"travel": bp.budget_travel, "tyre": bp.budget_tyre,
+                              **({"we": bp.budget_we} if bp.budget_we is not None else {})},
                   "fraction_of_limit": got_pct / limit_pct if limit_pct > 0 else None,
                   "achievable_wk_improvement_pct": achievable_pct,
                   "source": "netsus bound, random_delay: the dual bound for i.i.d. uniform delays (every older sample "
@@ -282,7 +294,9 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                  f"{rd['rho_max']['rho']:g}: Wk {rd['rho_max']['wk_improvement_pct']:+.3f} % "
                  f"({100 * (lim['fraction_of_limit'] or 0):.1f} % of the random-delay limit "
                  f"{lim['wk_improvement_pct']:+.3f} %; its own receiver achieves {lim['achievable_wk_improvement_pct']:+.3f} %), "
-                 f"travel {rd['rho_max']['ratio']['travel']:.4f}, tyre {rd['rho_max']['ratio']['tyre']:.4f} x passive; "
+                 f"travel {rd['rho_max']['ratio']['travel']:.4f}, tyre {rd['rho_max']['ratio']['tyre']:.4f}"
+                 + (f", We {rd['rho_max']['ratio']['we']:.4f}" if "we" in rd["rho_max"]["ratio"] else "")
+                 + " x passive; "
                  f"at rho = {rd['rho_min']['rho']:g}: Wk {rd['rho_min']['wk_improvement_pct']:+.3f} %.")
     sil = problem.sound.silence
     if trc is None:
@@ -331,7 +345,10 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
         "proven": stmt if proven else "NOT proven: " + stmt,
         "not_proven": not_proven,
         "summary_line": stmt,
-        "assumptions": list(RECEIVER_ASSUMPTIONS),
+        "assumptions": list(RECEIVER_ASSUMPTIONS) + (
+            ["The receiver's model and the exact checks carry the ISO 2631-1 We branch (netsus.bound.model, two "
+             "states); the We budget is met in the exact random-delay check at rho_max, not proven."]
+            if problem.objective_spec.we_rms_budget is not None else []),
         "controller": ctrl.to_dict(),
         "controller_matrices": None,
         "certificate": {"proven": proven, "statement": stmt, "gamma": None, "kind": "receiver guaranteed cost",
