@@ -137,15 +137,16 @@ class BoundResult:
                              f"{g['travel_ratio']:.3f} and tyre load <= {g['tyre_ratio']:.3f} x passive "
                              f"(its worst constant delay; netsus.control.separation)")
         lines.append("what the optimal controllers use (at the minimum delay):")
+        we = "we" in self.passive
         lines.append(f"  {'':22s}{'RMS zs``':>10s}{'Wk':>9s}{'travel mm':>11s}{'tyre N':>9s}{'force N':>9s}"
-                     .replace("``", "''"))
+                     .replace("``", "''") + (f"{'We':>9s}" if we else ""))
         rows = [("passive", self.passive)]
         for key, label in (("wk", "Wk-optimal"), ("rms", "RMS-optimal")):
             if key in self.dual:
                 rows.append((label, self.dual[key]["min"]["attained"]))
         for label, a in rows:
             lines.append(f"  {label:22s}{a['rms']:10.4f}{a['wk']:9.4f}{1e3 * a['travel_rms']:11.4f}"
-                         f"{a['tyre_rms']:9.2f}{a['force_rms']:9.2f}")
+                         f"{a['tyre_rms']:9.2f}{a['force_rms']:9.2f}" + (f"{a.get('we', 0.0):9.4f}" if we else ""))
         gaps = ", ".join(f"{k} {v:.1e} %" for k, v in self.gap.items() if v is not None)
         lines.append(f"duality gap (primal - dual, relative): {gaps}")
         lines.append("bound: no causal controller with this information (any delay in the interval) "
