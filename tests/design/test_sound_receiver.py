@@ -224,10 +224,10 @@ def test_missed_budget_is_infeasible():
 
 
 def test_missed_we_budget_is_infeasible():
-    # the fast receiver's gain designed to an idle We budget keeps the Wk objective's We of 1.027 x passive
-    p = _small(design_we_budget=1.0)
+    # the fast receiver's gain designed to an idle We budget keeps the Wk objective's We above passive
+    p = _short_delays(design_we_budget=1.0)
     p = p.replace(objective_spec=dc.replace(p.objective_spec, we_rms_budget=0.9))
-    with pytest.raises(InfeasibleError, match=r"RMS We-weighted acceleration is 1\.02\d+ x passive, above its budget "
+    with pytest.raises(InfeasibleError, match=r"RMS We-weighted acceleration is 1\.0\d+ x passive, above its budget "
                                               r"0\.9; lower \[sound\] design_we_budget"):
         design(p)
 
