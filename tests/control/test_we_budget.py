@@ -16,7 +16,7 @@ from netsus.bound import BoundProblem
 from netsus.bound.core import random_delay_solution
 from netsus.control.random_delay import receiver_mean_squares
 from netsus.control.receiver_certificate import closed_loop
-from netsus.control.timestamped import TimeStampedLQG, simulate_timestamped
+from netsus.control.timestamped import TimeStampedLQG, constant_delay_check, simulate_timestamped
 from netsus.design import design, load_problem
 from netsus.metrics.comfort import weighted_rms
 from netsus.network import Network, PeriodicTrigger, UniformDelay
@@ -59,6 +59,8 @@ def test_models_with_and_without_the_we_branch_do_not_mix(receiver):
     _bp, _sol, ctrl = receiver
     with pytest.raises(ValueError, match="15 states and the problem's 13"):
         closed_loop(ctrl, BoundProblem(**SHORT))
+    with pytest.raises(ValueError, match="15 states and the problem's 13"):
+        constant_delay_check(ctrl, BoundProblem(**SHORT), rhos=[1.0])
     plain = TimeStampedLQG.from_bound(BoundProblem(**SHORT), gain="stationary")
     with pytest.raises(ValueError, match="output = 'we' needs the model's We branch"):
         closed_loop(plain, BoundProblem(**SHORT), "we")

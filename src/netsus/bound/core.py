@@ -30,7 +30,7 @@ import numpy as np
 
 from .._io import atomic_savefig
 from .ages import age_estimator, age_pmf, uniform_delay_cdf
-from .dual import DualSolution, maximise_dual
+from .dual import BUDGET_NAMES, DualSolution, maximise_dual
 from .lqg import PeriodicController, build_controller, sample_kalman
 from .model import AugmentedModel, TickModel, augmented_model, discretise
 from .problem import BoundProblem
@@ -42,7 +42,7 @@ __all__ = ["BoundResult", "bound", "bound_sweep", "plot_bound_sweep", "LAMBDA_FO
 LAMBDA_FORCE_MIN = 1e-6
 
 _OBJ = {"wk": "wk", "rms": "acc"}   # report key -> model output
-_REPORT_NAME = {"travel": "travel", "tyre": "tyre_load", "force": "force", "acc": "acceleration", "we": "we"}
+_REPORT_NAME = BUDGET_NAMES                      # report key of each budgeted output
 
 
 def _metrics(ms: dict) -> dict:

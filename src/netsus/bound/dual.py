@@ -38,8 +38,8 @@ __all__ = ["DualSolution", "dual_function", "maximise_dual", "lqr_weights"]
 
 #: constraint outputs in multiplier order; a problem uses those present in its budgets
 _CONSTRAINTS = ("travel", "tyre", "force", "acc", "we")
-_BUDGET_KEYS = {"travel": "budget.travel", "tyre": "budget.tyre_load", "acc": "budget.acceleration",
-                "we": "budget.we"}
+#: each constraint's name in the problem file's ``[budget]`` table and in reports (force: ``force_rms`` there)
+BUDGET_NAMES = {"travel": "travel", "tyre": "tyre_load", "force": "force", "acc": "acceleration", "we": "we"}
 _START = {"travel": 0.5, "tyre": 0.5, "force": None, "acc": 0.1, "we": 0.1}
 
 
@@ -138,7 +138,7 @@ def maximise_dual(tick: TickModel, est: Estimator, objective: str, ref_ms: float
                 f"the dual ascent for {objective!r} broke down at multipliers "
                 f"{dict(zip(cons, np.round(lam, 6).tolist()))} (the LQR step failed: {err}): {why}; "
                 f"budgets (mean squares) { {c: budgets_ms[c] for c in cons} }: loosen "
-                f"{' / '.join(_BUDGET_KEYS[c] for c in cons if c != 'force')} (multiples of passive RMS)") from err
+                f"{' / '.join('budget.' + BUDGET_NAMES[c] for c in cons if c != 'force')} (multiples of passive RMS)") from err
         count[0] += 1
         if g > best["g"]:
             best.update(g=g, lam=lam.copy(), ms=ms, L=L)

@@ -197,6 +197,7 @@ def closed_loop(ctrl, problem, output: str = "wk") -> _Loop:
     from ..bound.core import _setup
     from ..bound.lqg import measurement_matrices
     from ..bound.model import OUTPUTS
+    from .timestamped import require_same_model
 
     if ctrl.gain != "stationary":
         raise ValueError(f"gain = {ctrl.gain!r}: only the fixed-gain receiver (gain = 'stationary') is a "
@@ -207,10 +208,7 @@ def closed_loop(ctrl, problem, output: str = "wk") -> _Loop:
     if abs(tick.T - ctrl.T) > 1e-12 or problem.ticks_per_sample != ctrl.N:
         raise ValueError(f"the controller (T = {ctrl.T:g} s, N = {ctrl.N}) does not match the problem "
                          f"(T = {tick.T:g} s, N = {problem.ticks_per_sample})")
-    if ctrl.n != model.n:
-        raise ValueError(f"the controller's model has {ctrl.n} states and the problem's {model.n}: a receiver "
-                         f"designed with a We budget needs the problem's budget.we (the model's We branch), and "
-                         f"one without it a problem without it")
+    require_same_model(ctrl, model)
     if output == "we" and not model.has_we:
         raise ValueError("output = 'we' needs the model's We branch: give the problem a budget.we")
     Cy, Dy = measurement_matrices(tick)

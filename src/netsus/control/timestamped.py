@@ -390,6 +390,15 @@ def simulate_timestamped(ctrl: TimeStampedLQG, vehicle, road, duration: float, *
                         rho_hat=np.array(node.rho_hat), estimator=res.info["controller"]["estimator"])
 
 
+def require_same_model(ctrl: TimeStampedLQG, model) -> None:
+    """``ValueError`` unless ``ctrl``'s filter model and the problem's augmented ``model`` have the same states
+    (a receiver designed with a We budget carries the two-state We branch, :func:`netsus.bound.model.augmented_model`)."""
+    if ctrl.n != model.n:
+        raise ValueError(f"the controller's model has {ctrl.n} states and the problem's {model.n}: a receiver "
+                         f"designed with a We budget needs the problem's budget.we (the model's We branch), and "
+                         f"one without it a problem without it")
+
+
 def constant_delay_mean_squares(ctrl: TimeStampedLQG, problem, delay_ticks, rhos) -> dict:
     """Exact mean squares of :data:`netsus.bound.model.OUTPUTS` of ``ctrl`` (stationary gain, every
     sample sent) at each constant delay of ``delay_ticks`` [controller ticks] and constant rho of ``rhos``.
@@ -407,6 +416,7 @@ def constant_delay_mean_squares(ctrl: TimeStampedLQG, problem, delay_ticks, rhos
     from ..bound.model import TickModel, discretise, with_effectiveness
 
     model, _tick = _setup(problem)
+    require_same_model(ctrl, model)
     ftick = TickModel(T=ctrl.T, Phi=ctrl.Phi, Gamma=ctrl.Gamma[:, None], Qd=ctrl.Qd, M=_tick.M,
                       noise_int=_tick.noise_int,
                       model=with_effectiveness(model, ctrl.info.get("filter_effectiveness", 1.0)))
