@@ -5,7 +5,7 @@ python examples/bound/receiver_trigger.py [r|d]EPS:H_M:SILENCE:TRAVEL_BUDGET[:LA
     # e.g. 0.316:1:0.316:1 0.15:1:0.15:1 r0.2:1:0.2:1 d0.316:1:0.316:1:0.9:10 (EPS 0: periodic transmission;
     # SILENCE 0: unsent samples unused; a leading r: the traditional relative trigger with that epsilon and h_M
     # instead; a leading d: the dynamic trigger with that epsilon, h_M, lambda LAM and theta THETA, default 0.9
-    # and 10; lam * theta >= 1 is what netsus.control.trigger_certificate's dynamic proof covers)
+    # and 10; theta >= 1, any lam, is what netsus.control.trigger_certificate's dynamic proof covers)
 
 For each setting: the integral trigger of Section II-C with epsilon EPS and h_M [s], the receiver
 (rho_f 0.7, force scale 800 N, force noise 14 N, design travel budget TRAVEL_BUDGET) using unsent samples

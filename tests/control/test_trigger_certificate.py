@@ -10,9 +10,10 @@
   simulation every run of unsent samples of ``IntegralTrigger(epsilon)`` keeps ``sum (e^2 - eps^2 y^2) <= 0``
   on every prefix, for ``eps = epsilon`` and any larger ``eps`` (so a proof at ``eps`` covers every smaller
   trigger epsilon), and not for a smaller one;
-* the dynamic trigger's IQC (every horizon's sum, sent samples included, when ``lam * theta >= 1``) holds for
-  the production trigger in a simulation, a run of unsent samples alone does not keep its sector, and with
-  ``lam * theta < 1`` the horizon's sum goes positive; the dynamic proof's bound lies above the exact
+* the dynamic trigger's IQC (every horizon's sum, sent samples included, when ``theta >= 1``, any ``lam``)
+  holds for the production trigger in a simulation and against an adversarial error that spends all the
+  trigger allows (a brute-force search, independent of the derivation), a run of unsent samples alone does not
+  keep its sector, and with ``theta < 1`` the horizon's sum goes positive; the dynamic proof's bound lies above the exact
   every-sample-sent figure and above the simulated loop behind the dynamic trigger; ``proof_covers`` maps each
   trigger to the proofs that cover it;
 * bad input is refused.
@@ -113,10 +114,11 @@ def _worst_horizon_prefix(packets, eps):
 
 
 def test_dynamic_trigger_keeps_its_proofs_constraint():
-    """The derivation of the module docstring, on the production trigger: with ``lam * theta >= 1`` the sum over
-    every horizon stays <= 0 (at its epsilon and any larger one), while single runs of unsent samples leave
-    their sector (so the integral proof does not cover it); with ``lam * theta < 1`` the clip of the internal
-    variable lets the horizon's sum go positive."""
+    """The derivation of the module docstring, on the production trigger: with ``theta >= 1`` the sum over every
+    horizon stays <= 0 (at its epsilon and any larger one), with ``lam * theta >= 1`` (the clip never acts at an
+    unsent sample) and below it (the clip acts: (0.9, 1), (0.5, 1.5), (0, 1)), while single runs of unsent
+    samples leave their sector (so the integral proof does not cover it); with ``theta < 1`` the clip lets the
+    horizon's sum go positive."""
     from netsus.network import DynamicTrigger, Network, RelativeTrigger, UniformDelay
     from netsus.road import ISO8608Road
     from netsus.sim import simulate
@@ -129,7 +131,7 @@ def test_dynamic_trigger_keeps_its_proofs_constraint():
         return simulate(quarter_car(), road, 30.0, network=net, trigger=trig)
 
     relative = run(RelativeTrigger(epsilon=0.316)).transmission_rate
-    for lam, theta in ((0.9, 10.0), (0.99, 1.02)):
+    for lam, theta in ((0.9, 10.0), (0.99, 1.02), (0.9, 1.0), (0.5, 1.5), (0.0, 1.0)):
         r = run(DynamicTrigger(epsilon=0.316, lam=lam, theta=theta))
         pk = r.packets
         scale = float(np.mean(pk["y"].to_numpy() ** 2))
@@ -138,7 +140,40 @@ def test_dynamic_trigger_keeps_its_proofs_constraint():
         assert _worst_horizon_prefix(pk, 0.5) <= 1e-12 * scale     # and of any proof at a larger epsilon
         assert _worst_run_prefix(pk, 0.316) > 0.1 * scale          # not the integral proof's: runs leave the sector
     clipped = run(DynamicTrigger(epsilon=0.316, lam=0.9, theta=0.5)).packets
-    assert _worst_horizon_prefix(clipped, 0.316) > 0               # lam * theta < 1: not covered
+    assert _worst_horizon_prefix(clipped, 0.316) > 0               # theta < 1: not covered
+
+
+def _adversary_worst_sum(lam, theta, steps=400, seed=0, eps=0.5, h=0.005):
+    """The largest ``sum (e^2 - eps^2 y^2)`` over every prefix when an adversary drives the dynamic trigger's
+    rule (``v_(l+1) = max(0, lam v_l + s_l)``, unsent while ``v_l + theta s_l >= 0``, ``s_l = h (eps^2 y_l^2 -
+    e_l^2)``, ``e_l = 0`` when sent): random ``y_l`` and, at each sample, the largest error the rule leaves
+    unsent (``e^2 = eps^2 y^2 + v / (theta h)``) or, at random, a sent sample. Written from the trigger's
+    definition, not from the proof."""
+    rng = np.random.default_rng(seed)
+    v, acc, worst = 0.0, 0.0, -np.inf
+    for _ in range(steps):
+        y = rng.normal()
+        if rng.random() < 0.2:
+            e2 = 0.0                                          # sent
+        else:
+            e2 = eps ** 2 * y * y + v / (theta * h)           # the largest unsent error
+            assert v + theta * h * (eps ** 2 * y * y - e2) >= -1e-12
+        s = h * (eps ** 2 * y * y - e2)
+        v = max(0.0, lam * v + s)
+        acc -= s / h
+        worst = max(worst, acc)
+    return worst
+
+
+def test_dynamic_trigger_constraint_against_an_adversary():
+    """Brute force over the trigger's own rule: with ``theta >= 1`` no error sequence the rule admits makes the
+    horizon's sum positive, for ``lam`` from 0 to 0.99; with ``theta < 1`` the adversary makes it positive."""
+    for lam in (0.0, 0.3, 0.7, 0.9, 0.99):
+        for theta in (1.0, 1.3, 3.0, 30.0):
+            for seed in range(3):
+                assert _adversary_worst_sum(lam, theta, seed=seed) <= 1e-9, (lam, theta, seed)
+        for theta in (0.5, 0.9):
+            assert max(_adversary_worst_sum(lam, theta, seed=seed) for seed in range(3)) > 1e-3, (lam, theta)
 
 
 @pytest.fixture(scope="module")
@@ -184,14 +219,15 @@ def test_proof_covers():
     from netsus.network import DynamicTrigger, IntegralTrigger, PeriodicTrigger, RelativeTrigger
 
     rel, iet = RelativeTrigger(epsilon=0.3), IntegralTrigger(epsilon=0.3, max_interval=1.0)
-    dyn, low = DynamicTrigger(epsilon=0.3, lam=0.9, theta=10.0), DynamicTrigger(epsilon=0.3, lam=0.9, theta=1.0)
-    table = {"relative": (True, False, False, False), "integral": (True, True, False, False),
-             "dynamic": (True, True, True, False)}
+    dyn, low = DynamicTrigger(epsilon=0.3, lam=0.9, theta=10.0), DynamicTrigger(epsilon=0.3, lam=0.9, theta=0.5)
+    edge = DynamicTrigger(epsilon=0.3, lam=0.5, theta=1.0)          # lam * theta < 1, theta >= 1: covered
+    table = {"relative": (True, False, False, False, False), "integral": (True, True, False, False, False),
+             "dynamic": (True, True, True, False, True)}
     for kind, want in table.items():
         assert proof_covers(PeriodicTrigger(), kind, 0.3)[0]
-        assert tuple(proof_covers(t, kind, 0.3)[0] for t in (rel, iet, dyn, low)) == want, kind
+        assert tuple(proof_covers(t, kind, 0.3)[0] for t in (rel, iet, dyn, low, edge)) == want, kind
     ok, why = proof_covers(low, "dynamic", 0.3)
-    assert not ok and "lam * theta = 0.9" in why
+    assert not ok and "theta = 0.5 < 1" in why
     # the paper's eps^2 = 0.1 is epsilon 0.31623: a proof at 0.316 does not cover it
     ok, why = proof_covers(IntegralTrigger(epsilon=0.1 ** 0.5), "integral", 0.316)
     assert not ok and "above the proof's 0.316" in why

@@ -49,16 +49,20 @@ Three triggers (``trigger``):
   dynamic trigger (:class:`netsus.network.DynamicTrigger`; Girard, IEEE TAC 60(7), 2015; Dolk, Borgers,
   Heemels, IEEE TAC 62(1), 2017) keeps an internal variable ``v_(l+1) = max(0, lam v_l + s_l)``, ``v_0 = 0``,
   ``s_l = h (eps^2 y_l^2 - e_l^2)`` with ``e_l = 0`` at a sent sample, and does not send while
-  ``v_l + theta s_l >= 0``. At an unsent sample ``s_l >= -v_l / theta``, so ``lam v_l + s_l >= (lam - 1/theta)
-  v_l >= 0`` when ``lam theta >= 1`` (:data:`DYNAMIC_MIN_LAM_THETA`); at a sent one ``s_l >= 0``. So ``v`` is
-  never clipped and ``s_l = v_(l+1) - lam v_l``; summing, ``sum_(l <= L) s_l = v_(L+1) + (1 - lam)
-  sum_(1 <= l <= L) v_l - lam v_0 >= 0``: ``sum (e_l^2 - eps^2 y_l^2) <= 0`` over every horizon, **sent samples
-  included**. A run of unsent samples alone may exceed its sector (the credit comes from the sent samples'
-  ``eps^2 y^2``), so the integral proof does not cover this trigger, and this one asks for the sent samples'
-  term as well. It covers the other two (their sums over the unsent samples are ``<= 0`` and the sent
-  samples add ``-eps^2 y^2 <= 0``), at a bound no smaller than theirs. With ``lam theta < 1`` the clip can
-  discard a negative ``s_l`` and the sum can go positive (the test finds it for ``lam = 0.9, theta = 0.5``):
-  not covered.
+  ``v_l + theta s_l >= 0``. Then ``v_(l+1) - v_l <= s_l`` at every sample once ``theta >= 1``
+  (:data:`DYNAMIC_MIN_THETA`), whatever ``lam`` in [0, 1): where the clip does not act, ``v_(l+1) - v_l =
+  s_l - (1 - lam) v_l <= s_l`` (``v_l >= 0``); where it acts (``lam v_l + s_l < 0``, so ``s_l < 0`` and the
+  sample is unsent, since ``s_l >= 0`` at a sent one), ``v_(l+1) - v_l = -v_l <= -v_l / theta <= s_l`` by the
+  unsent rule. Summing, ``sum_(l <= L) s_l >= v_(L+1) - v_0 >= 0``: ``sum (e_l^2 - eps^2 y_l^2) <= 0`` over
+  every horizon, **sent samples included**. (Until session 22 the proof asked ``lam theta >= 1``, under which
+  the clip never acts at an unsent sample; that is the special case ``s_l = v_(l+1) - lam v_l``, and
+  ``lam theta >= 1`` implies ``theta > 1``.) A run of unsent samples alone may exceed its sector (the credit
+  comes from the sent samples' ``eps^2 y^2``), so the integral proof does not cover this trigger, and this one
+  asks for the sent samples' term as well. It covers the other two (their sums over the unsent samples are
+  ``<= 0`` and the sent samples add ``-eps^2 y^2 <= 0``), at a bound no smaller than theirs. With ``theta < 1``
+  a clipped step can discard more than ``v_l`` (``s_l`` down to ``-v_l / theta``) and the sum can go positive
+  (the test finds it for ``lam = 0.9, theta = 0.5``, and an adversarial error for every ``theta < 1`` it
+  tries): not covered.
 
 Every proof at ``epsilon`` also covers the same trigger with any smaller epsilon: its unsent samples keep
 the smaller sector, hence the larger one (``tests/control/test_trigger_certificate.py`` checks the integral
@@ -81,7 +85,7 @@ from .random_certificate import solve_jump_lmi
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_LAM_THETA"]
+__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA"]
 
 #: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
 #: over each run of unsent samples (the paper's integral trigger: one multiplier for all) or summed over every
@@ -92,16 +96,16 @@ TRIGGERS = ("relative", "integral", "dynamic")
 #: horizon): they prove mean-square stability, not a decrease per tick
 SUMMED = ("integral", "dynamic")
 
-#: the dynamic trigger's ``lam * theta`` from which its internal variable is never clipped at an unsent sample,
-#: which is what its IQC needs (module docstring)
-DYNAMIC_MIN_LAM_THETA = 1.0
+#: the dynamic trigger's ``theta`` from which ``v_(l+1) - v_l <= s_l`` at every sample, clipped or not, for every
+#: ``lam``: what its IQC needs (module docstring)
+DYNAMIC_MIN_THETA = 1.0
 
 #: the triggers each proof covers, in words (claims and certificates)
 COVERED = {"relative": "the relative trigger",
            "integral": "the relative trigger and the paper's integral trigger (window since the last sent sample, "
                        "any h_M)",
            "dynamic": "the relative trigger, the paper's integral trigger (window since the last sent sample, any "
-                      f"h_M) and the dynamic trigger with lam theta >= {DYNAMIC_MIN_LAM_THETA:g}"}
+                      f"h_M) and the dynamic trigger with theta >= {DYNAMIC_MIN_THETA:g} (any lam)"}
 
 #: the factor by which the decrease asked for is raised, once, when the solver's point fails the re-check
 RETRY_FACTOR = 3.0
@@ -286,7 +290,7 @@ def proof_covers(trigger, kind: str, epsilon: float) -> tuple[bool, str]:
 
     Periodic transmission is always covered; the relative trigger by every proof; the paper's integral
     trigger (window ``"since_last"``, right-hand side ``"samples"``) by the integral and the dynamic proof; the
-    dynamic trigger by the dynamic proof when ``lam * theta >= 1``. Each needs the trigger's epsilon ``<=
+    dynamic trigger by the dynamic proof when ``theta >= 1`` (any ``lam``). Each needs the trigger's epsilon ``<=
     epsilon``; ``max_interval`` does not matter (a sent sample is always admissible).
     """
     from ..network.triggers import DynamicTrigger, IntegralTrigger, PeriodicTrigger, RelativeTrigger
@@ -314,8 +318,8 @@ def proof_covers(trigger, kind: str, epsilon: float) -> tuple[bool, str]:
     if kind != "dynamic":
         return False, (f"the {kind} proof does not count the sent samples' -eps^2 y^2, which the dynamic trigger's "
                        f"internal variable spends on later unsent ones")
-    if trigger.lam * trigger.theta < DYNAMIC_MIN_LAM_THETA:
-        return False, (f"lam * theta = {trigger.lam * trigger.theta:.6g} < {DYNAMIC_MIN_LAM_THETA:g}: the internal "
-                       f"variable can be clipped at an unsent sample and the sum can go positive")
-    return True, (f"lam * theta = {trigger.lam * trigger.theta:.6g} >= {DYNAMIC_MIN_LAM_THETA:g}: the sum over every "
-                  f"sample stays in the sector of epsilon {epsilon:g}")
+    if trigger.theta < DYNAMIC_MIN_THETA:
+        return False, (f"theta = {trigger.theta:.6g} < {DYNAMIC_MIN_THETA:g}: a clipped step of the internal variable "
+                       f"can discard more than it held, and the sum can go positive")
+    return True, (f"theta = {trigger.theta:.6g} >= {DYNAMIC_MIN_THETA:g}: the sum over every sample stays in the "
+                  f"sector of epsilon {epsilon:g}")

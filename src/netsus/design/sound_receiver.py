@@ -37,7 +37,7 @@ deadline; with every sample sent the rule never fires and the receiver is the on
 the system the LMI is solved for (``tests/design/test_sound_receiver.py`` checks in the simulator that
 the two give the same force, sample for sample). Under an event trigger the rule acts; ``[sound]
 trigger_proof = "integral"`` (or ``"relative"``, or ``"dynamic"``, which covers the dynamic trigger with
-``lam theta >= 1`` and the other two) proves that loop too, for i.i.d. uniform delays and every
+``theta >= 1`` (any ``lam``) and the other two) proves that loop too, for i.i.d. uniform delays and every
 constant rho (:func:`netsus.control.trigger_certificate.certify_receiver_trigger` on ``trigger_proof_pieces``
 pieces, with epsilon = ``silence``); without it the triggered loop is validated by simulation only.
 
@@ -61,7 +61,7 @@ import time
 import numpy as np
 
 from .. import __version__
-from ..control.trigger_certificate import COVERED, DYNAMIC_MIN_LAM_THETA
+from ..control.trigger_certificate import COVERED, DYNAMIC_MIN_THETA
 from .errors import InfeasibleError
 from .problem import DesignProblem
 
@@ -379,5 +379,5 @@ def _trigger_verdicts(trc: dict | None) -> dict:
         if kind in ("integral", "dynamic"):
             out["integral"] = verdict + " (window since the last sent sample, rhs the samples' sum, any h_M)"
         if kind == "dynamic":
-            out["dynamic"] = verdict + f" (lam * theta >= {DYNAMIC_MIN_LAM_THETA:g}, internal variable starting at 0)"
+            out["dynamic"] = verdict + f" (theta >= {DYNAMIC_MIN_THETA:g}, any lam, internal variable starting at 0)"
     return out

@@ -182,10 +182,10 @@ class DynamicTrigger(Trigger):
 
     v_{l+1} = max(0, lambda v_l + h (sigma y_l^2 - e_l^2)); send when
     v_l + theta h (sigma y_l^2 - e_l^2) < 0 (before the update), with sigma = eps^2.
-    With theta -> infinity it reduces to the relative trigger. With ``lam * theta >= 1`` the internal variable
-    is never clipped at an unsent sample, so ``sum (e^2 - sigma y^2) <= 0`` over every horizon (sent samples
-    included): the constraint the time-stamped receiver's dynamic trigger proof uses
-    (:mod:`netsus.control.trigger_certificate`, ``trigger = "dynamic"``).
+    With theta -> infinity it reduces to the relative trigger. With ``theta >= 1`` (any ``lam``) each step of
+    the internal variable grows it by at most ``h (sigma y_l^2 - e_l^2)``, clipped or not, so
+    ``sum (e^2 - sigma y^2) <= 0`` over every horizon (sent samples included): the constraint the time-stamped
+    receiver's dynamic trigger proof uses (:mod:`netsus.control.trigger_certificate`, ``trigger = "dynamic"``).
 
     Parameters
     ----------
