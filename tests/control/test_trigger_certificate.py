@@ -13,7 +13,8 @@
 * the dynamic trigger's IQC (every horizon's sum, sent samples included, when ``theta >= 1``, any ``lam``)
   holds for the production trigger in a simulation and against an adversarial error that spends all the
   trigger allows (a brute-force search, independent of the derivation), a run of unsent samples alone does not
-  keep its sector, and with ``theta < 1`` the horizon's sum goes positive; the dynamic proof's bound lies above the exact
+  keep its sector, and with ``theta < 1`` the horizon's sum goes positive at its epsilon and stays <= 0 at
+  ``epsilon / sqrt(theta)``; the dynamic proof's bound lies above the exact
   every-sample-sent figure and above the simulated loop behind the dynamic trigger; ``proof_covers`` maps each
   trigger to the proofs that cover it;
 * bad input is refused.
@@ -28,7 +29,7 @@ import pytest
 from netsus.control import load_controller
 from netsus.control.random_certificate import certify_receiver_random_pieces
 from netsus.control.random_delay import receiver_mean_squares
-from netsus.control.trigger_certificate import certify_receiver_trigger, proof_covers
+from netsus.control.trigger_certificate import certify_receiver_trigger, dynamic_proof_epsilon, proof_covers
 from netsus.design import load_problem
 from netsus.design.sound_receiver import bound_problem
 
@@ -118,7 +119,7 @@ def test_dynamic_trigger_keeps_its_proofs_constraint():
     horizon stays <= 0 (at its epsilon and any larger one), with ``lam * theta >= 1`` (the clip never acts at an
     unsent sample) and below it (the clip acts: (0.9, 1), (0.5, 1.5), (0, 1)), while single runs of unsent
     samples leave their sector (so the integral proof does not cover it); with ``theta < 1`` the clip lets the
-    horizon's sum go positive."""
+    horizon's sum go positive, and at ``epsilon / sqrt(theta)`` it stays <= 0."""
     from netsus.network import DynamicTrigger, Network, RelativeTrigger, UniformDelay
     from netsus.road import ISO8608Road
     from netsus.sim import simulate
@@ -139,41 +140,53 @@ def test_dynamic_trigger_keeps_its_proofs_constraint():
         assert _worst_horizon_prefix(pk, 0.316) <= 1e-12 * scale   # the IQC of the dynamic proof
         assert _worst_horizon_prefix(pk, 0.5) <= 1e-12 * scale     # and of any proof at a larger epsilon
         assert _worst_run_prefix(pk, 0.316) > 0.1 * scale          # not the integral proof's: runs leave the sector
-    clipped = run(DynamicTrigger(epsilon=0.316, lam=0.9, theta=0.5)).packets
-    assert _worst_horizon_prefix(clipped, 0.316) > 0               # theta < 1: not covered
+    slow = DynamicTrigger(epsilon=0.316, lam=0.9, theta=0.5)
+    clipped = run(slow).packets
+    scale = float(np.mean(clipped["y"].to_numpy() ** 2))
+    assert _worst_horizon_prefix(clipped, 0.316) > 0               # theta < 1: not covered at its epsilon
+    assert _worst_horizon_prefix(clipped, dynamic_proof_epsilon(slow)) <= 1e-12 * scale   # at eps / sqrt(theta)
 
 
-def _adversary_worst_sum(lam, theta, steps=400, seed=0, eps=0.5, h=0.005):
+def _adversary_worst_sum(lam, theta, steps=400, seed=0, eps=0.5, h=0.005, eps_sum=None, p_sent=0.2):
     """The largest ``sum (e^2 - eps^2 y^2)`` over every prefix when an adversary drives the dynamic trigger's
     rule (``v_(l+1) = max(0, lam v_l + s_l)``, unsent while ``v_l + theta s_l >= 0``, ``s_l = h (eps^2 y_l^2 -
     e_l^2)``, ``e_l = 0`` when sent): random ``y_l`` and, at each sample, the largest error the rule leaves
     unsent (``e^2 = eps^2 y^2 + v / (theta h)``) or, at random, a sent sample. Written from the trigger's
-    definition, not from the proof."""
+    definition, not from the proof. ``eps_sum``: the epsilon of the sum (default ``eps``)."""
+    eps_sum = eps if eps_sum is None else eps_sum
     rng = np.random.default_rng(seed)
     v, acc, worst = 0.0, 0.0, -np.inf
     for _ in range(steps):
         y = rng.normal()
-        if rng.random() < 0.2:
+        if rng.random() < p_sent:
             e2 = 0.0                                          # sent
         else:
             e2 = eps ** 2 * y * y + v / (theta * h)           # the largest unsent error
             assert v + theta * h * (eps ** 2 * y * y - e2) >= -1e-12
         s = h * (eps ** 2 * y * y - e2)
         v = max(0.0, lam * v + s)
-        acc -= s / h
+        acc += e2 - eps_sum ** 2 * y * y
         worst = max(worst, acc)
     return worst
 
 
 def test_dynamic_trigger_constraint_against_an_adversary():
     """Brute force over the trigger's own rule: with ``theta >= 1`` no error sequence the rule admits makes the
-    horizon's sum positive, for ``lam`` from 0 to 0.99; with ``theta < 1`` the adversary makes it positive."""
+    horizon's sum positive, for ``lam`` from 0 to 0.99; with ``theta < 1`` the adversary makes it positive at the
+    trigger's epsilon, and not at ``dynamic_proof_epsilon`` (``epsilon / sqrt(theta)``)."""
+    from netsus.network import DynamicTrigger
+
     for lam in (0.0, 0.3, 0.7, 0.9, 0.99):
         for theta in (1.0, 1.3, 3.0, 30.0):
             for seed in range(3):
                 assert _adversary_worst_sum(lam, theta, seed=seed) <= 1e-9, (lam, theta, seed)
-        for theta in (0.5, 0.9):
+        for theta in (0.2, 0.5, 0.9):
             assert max(_adversary_worst_sum(lam, theta, seed=seed) for seed in range(3)) > 1e-3, (lam, theta)
+            eff = dynamic_proof_epsilon(DynamicTrigger(epsilon=0.5, lam=lam, theta=theta))
+            assert eff == pytest.approx(0.5 / theta ** 0.5)
+            for seed in range(3):
+                for p in (0.05, 0.2, 0.5):
+                    assert _adversary_worst_sum(lam, theta, seed=seed, eps_sum=eff, p_sent=p) <= 1e-9, (lam, theta)
 
 
 @pytest.fixture(scope="module")
@@ -227,7 +240,8 @@ def test_proof_covers():
         assert proof_covers(PeriodicTrigger(), kind, 0.3)[0]
         assert tuple(proof_covers(t, kind, 0.3)[0] for t in (rel, iet, dyn, low, edge)) == want, kind
     ok, why = proof_covers(low, "dynamic", 0.3)
-    assert not ok and "theta = 0.5 < 1" in why
+    assert not ok and "theta = 0.5 < 1" in why and "0.424264" in why
+    assert proof_covers(low, "dynamic", 0.43)[0] and not proof_covers(low, "integral", 0.43)[0]
     # the paper's eps^2 = 0.1 is epsilon 0.31623: a proof at 0.316 does not cover it
     ok, why = proof_covers(IntegralTrigger(epsilon=0.1 ** 0.5), "integral", 0.316)
     assert not ok and "above the proof's 0.316" in why

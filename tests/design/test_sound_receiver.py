@@ -115,7 +115,7 @@ def test_receiver_design_is_certified_and_its_bound_is_above_exact_figures(desig
 
 
 def test_receiver_trigger_proof_covers_the_simulated_triggers(designed_behind_trigger):
-    """``[sound] trigger_proof = "dynamic"``: the receiver behind the dynamic trigger (theta >= 1), the
+    """``[sound] trigger_proof = "dynamic"``: the receiver behind the dynamic trigger (any lam, theta), the
     paper's integral trigger and the relative one with epsilon = silence is proven for i.i.d. delays; the bound
     lies above the exact i.i.d. figure with every sample sent (it covers more) and above what the quarter-car
     simulator gives behind the three triggers at rho = 1."""
@@ -130,7 +130,7 @@ def test_receiver_trigger_proof_covers_the_simulated_triggers(designed_behind_tr
     assert exact < trc["ratio"] < 1.0 and trc["never_worse_than_passive"]
     for kind in ("integral", "relative", "dynamic"):
         assert c["triggers"][kind].startswith("certified for i.i.d."), kind
-    assert "theta >= 1" in c["triggers"]["dynamic"]
+    assert "any lam" in c["triggers"]["dynamic"] and "sqrt(theta)" in c["triggers"]["dynamic"]
     assert "dynamic trigger" in c["statement"]
     assert not any("dynamic trigger is validated by simulation only" in line for line in c["not_proven"])
     p = _short_delays()

@@ -60,9 +60,14 @@ Three triggers (``trigger``):
   comes from the sent samples' ``eps^2 y^2``), so the integral proof does not cover this trigger, and this one
   asks for the sent samples' term as well. It covers the other two (their sums over the unsent samples are
   ``<= 0`` and the sent samples add ``-eps^2 y^2 <= 0``), at a bound no smaller than theirs. With ``theta < 1``
-  a clipped step can discard more than ``v_l`` (``s_l`` down to ``-v_l / theta``) and the sum can go positive
-  (the test finds it for ``lam = 0.9, theta = 0.5``, and an adversarial error for every ``theta < 1`` it
-  tries): not covered.
+  a clipped step can discard more than ``v_l`` (``s_l`` down to ``-v_l / theta``) and the sum at ``eps`` can go
+  positive (the test finds it for ``lam = 0.9, theta = 0.5``), but at ``eps' = eps / sqrt(theta)`` it cannot:
+  with ``s'_l = h (eps'^2 y_l^2 - e_l^2) = s_l + h (1/theta - 1) eps^2 y_l^2``, every step keeps ``v_(l+1) - v_l
+  <= theta s'_l``. Clipped: ``-v_l <= theta s_l <= theta s'_l`` by the unsent rule. Unclipped with ``s_l <= 0``:
+  ``s_l - (1 - lam) v_l <= s_l <= theta s_l <= theta s'_l``. Unclipped with ``s_l > 0`` (sent, or unsent with
+  a small error): ``(1 - theta) s_l <= (1 - theta) h eps^2 y_l^2 = theta (s'_l - s_l)``, since ``s_l <= h eps^2
+  y_l^2``. Summing, ``sum (e^2 - eps'^2 y^2) <= 0`` over every horizon: the dynamic proof at ``eps'`` covers
+  it (:func:`dynamic_proof_epsilon`; an adversarial error checks it in the test).
 
 Every proof at ``epsilon`` also covers the same trigger with any smaller epsilon: its unsent samples keep
 the smaller sector, hence the larger one (``tests/control/test_trigger_certificate.py`` checks the integral
@@ -85,7 +90,8 @@ from .random_certificate import solve_jump_lmi
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA"]
+__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA",
+           "dynamic_proof_epsilon"]
 
 #: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
 #: over each run of unsent samples (the paper's integral trigger: one multiplier for all) or summed over every
@@ -105,7 +111,8 @@ COVERED = {"relative": "the relative trigger",
            "integral": "the relative trigger and the paper's integral trigger (window since the last sent sample, "
                        "any h_M)",
            "dynamic": "the relative trigger, the paper's integral trigger (window since the last sent sample, any "
-                      f"h_M) and the dynamic trigger with theta >= {DYNAMIC_MIN_THETA:g} (any lam)"}
+                      f"h_M) and the dynamic trigger (any lam; with theta < {DYNAMIC_MIN_THETA:g} its epsilon counted "
+                      f"as epsilon / sqrt(theta))"}
 
 #: the factor by which the decrease asked for is raised, once, when the solver's point fails the re-check
 RETRY_FACTOR = 3.0
@@ -290,8 +297,9 @@ def proof_covers(trigger, kind: str, epsilon: float) -> tuple[bool, str]:
 
     Periodic transmission is always covered; the relative trigger by every proof; the paper's integral
     trigger (window ``"since_last"``, right-hand side ``"samples"``) by the integral and the dynamic proof; the
-    dynamic trigger by the dynamic proof when ``theta >= 1`` (any ``lam``). Each needs the trigger's epsilon ``<=
-    epsilon``; ``max_interval`` does not matter (a sent sample is always admissible).
+    dynamic trigger by the dynamic proof (any ``lam``). Each needs the trigger's epsilon ``<= epsilon``, the
+    dynamic trigger's counted as :func:`dynamic_proof_epsilon` (``epsilon / sqrt(theta)`` when ``theta < 1``);
+    ``max_interval`` does not matter (a sent sample is always admissible).
     """
     from ..network.triggers import DynamicTrigger, IntegralTrigger, PeriodicTrigger, RelativeTrigger
 
@@ -318,8 +326,16 @@ def proof_covers(trigger, kind: str, epsilon: float) -> tuple[bool, str]:
     if kind != "dynamic":
         return False, (f"the {kind} proof does not count the sent samples' -eps^2 y^2, which the dynamic trigger's "
                        f"internal variable spends on later unsent ones")
-    if trigger.theta < DYNAMIC_MIN_THETA:
-        return False, (f"theta = {trigger.theta:.6g} < {DYNAMIC_MIN_THETA:g}: a clipped step of the internal variable "
-                       f"can discard more than it held, and the sum can go positive")
-    return True, (f"theta = {trigger.theta:.6g} >= {DYNAMIC_MIN_THETA:g}: the sum over every sample stays in the "
-                  f"sector of epsilon {epsilon:g}")
+    eff = dynamic_proof_epsilon(trigger)
+    if eff > epsilon:
+        return False, (f"theta = {trigger.theta:.6g} < {DYNAMIC_MIN_THETA:g}: the sum over every sample stays in the "
+                       f"sector of epsilon / sqrt(theta) = {eff:.6g} only, above the proof's {epsilon:.6g}")
+    return True, (f"theta = {trigger.theta:.6g}: the sum over every sample stays in the sector of epsilon {eff:.6g} "
+                  f"<= {epsilon:g}")
+
+
+def dynamic_proof_epsilon(trigger) -> float:
+    """The smallest epsilon of a ``"dynamic"`` proof that covers the :class:`netsus.network.DynamicTrigger`
+    ``trigger``: its epsilon when ``theta >= 1``, ``epsilon / sqrt(theta)`` when ``theta < 1`` (module docstring;
+    the sum ``sum (e^2 - eps'^2 y^2) <= 0`` over every horizon holds at that ``eps'``), whatever ``lam``."""
+    return float(trigger.epsilon) / math.sqrt(min(float(trigger.theta), DYNAMIC_MIN_THETA))

@@ -313,7 +313,7 @@ class SoundOptions:
         behind that event trigger with epsilon = ``silence`` (required) for i.i.d. uniform delays, every sequence
         of sent and unsent samples the trigger admits and every constant rho (``trigger_proof_pieces`` equal
         pieces; ``netsus.control.trigger_certificate``; "integral" is the paper's windowed trigger and covers
-        the relative one too; "dynamic" covers all three, the dynamic trigger when theta >= 1, any lam). Absent
+        the relative one too; "dynamic" covers all three, the dynamic trigger with any lam and theta, its epsilon counted as epsilon / sqrt(theta) when theta < 1). Absent
         (default): skipped; the triggers are then validated by simulation only
     trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; 3-6 min per
         piece on the fast network; on the paper network one rho alone takes 10 min and a piece of width 0.05

@@ -37,7 +37,7 @@ deadline; with every sample sent the rule never fires and the receiver is the on
 the system the LMI is solved for (``tests/design/test_sound_receiver.py`` checks in the simulator that
 the two give the same force, sample for sample). Under an event trigger the rule acts; ``[sound]
 trigger_proof = "integral"`` (or ``"relative"``, or ``"dynamic"``, which covers the dynamic trigger with
-``theta >= 1`` (any ``lam``) and the other two) proves that loop too, for i.i.d. uniform delays and every
+any ``lam`` and ``theta``, with ``epsilon / sqrt(theta)`` in place of epsilon when ``theta < 1``, and the other two) proves that loop too, for i.i.d. uniform delays and every
 constant rho (:func:`netsus.control.trigger_certificate.certify_receiver_trigger` on ``trigger_proof_pieces``
 pieces, with epsilon = ``silence``); without it the triggered loop is validated by simulation only.
 
@@ -379,5 +379,6 @@ def _trigger_verdicts(trc: dict | None) -> dict:
         if kind in ("integral", "dynamic"):
             out["integral"] = verdict + " (window since the last sent sample, rhs the samples' sum, any h_M)"
         if kind == "dynamic":
-            out["dynamic"] = verdict + f" (theta >= {DYNAMIC_MIN_THETA:g}, any lam, internal variable starting at 0)"
+            out["dynamic"] = verdict + (f" (any lam; with theta < {DYNAMIC_MIN_THETA:g} the bound on epsilon is on "
+                                        f"epsilon / sqrt(theta); internal variable starting at 0)")
     return out

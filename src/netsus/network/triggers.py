@@ -186,6 +186,8 @@ class DynamicTrigger(Trigger):
     the internal variable grows it by at most ``h (sigma y_l^2 - e_l^2)``, clipped or not, so
     ``sum (e^2 - sigma y^2) <= 0`` over every horizon (sent samples included): the constraint the time-stamped
     receiver's dynamic trigger proof uses (:mod:`netsus.control.trigger_certificate`, ``trigger = "dynamic"``).
+    With ``theta < 1`` the same sum holds with ``sigma / theta`` in place of ``sigma``
+    (:func:`netsus.control.trigger_certificate.dynamic_proof_epsilon`).
 
     Parameters
     ----------
