@@ -1,0 +1,143 @@
+"""Linear matrix inequalities in congruence form, assembled straight into Clarabel's standard form.
+
+Some certificates are a sum of many LMIs of the form ``C0 + sum_k c_k A_k' X_(v_k) A_k >= 0`` (``X_v`` symmetric
+matrix variables). cvxpy's canonicalisation of such sums keeps expression trees and several copies of the
+data: on the rate-bounded receiver certificate (:mod:`netsus.control.rate_certificate`) it takes about as
+much memory as Clarabel itself. This module writes the problem data directly: ``minimise t`` subject to the
+LMIs, ``X_v >= lower_v I`` and ``t >= <W_j, X>`` (linear forms), in Clarabel's form ``A x + s = b, s in K``
+(Goulart & Chen, *Clarabel*, arXiv:2405.12762, 2024: the PSD cone is the upper triangle, column by column,
+off-diagonal entries scaled by sqrt(2), so ``<svec(X), svec(Y)> = tr(X Y)``).
+
+The test checks the optimum against cvxpy with Clarabel on small problems. As everywhere, the solver's point
+proves nothing by itself: the caller re-checks every LMI in numpy.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["LmiProblem", "svec_index", "smat"]
+
+_SQ2 = math.sqrt(2.0)
+
+
+def svec_index(n: int):
+    """``(rows, cols, scale)`` of the svec entries of an ``n x n`` symmetric matrix (upper triangle, column by
+    column; ``scale`` sqrt(2) off the diagonal)."""
+    cols, rows = np.triu_indices(n)[::-1]                 # column-major upper triangle: for j, for i <= j
+    order = np.lexsort((rows, cols))
+    rows, cols = rows[order], cols[order]
+    rows, cols = np.minimum(rows, cols), np.maximum(rows, cols)
+    scale = np.where(rows == cols, 1.0, _SQ2)
+    return rows, cols, scale
+
+
+def _svec(M: np.ndarray) -> np.ndarray:
+    r, c, s = svec_index(M.shape[0])
+    return M[r, c] * s
+
+
+def smat(v: np.ndarray, n: int) -> np.ndarray:
+    """The symmetric ``n x n`` matrix of an svec vector."""
+    r, c, s = svec_index(n)
+    M = np.zeros((n, n))
+    M[r, c] = v / s
+    M[c, r] = v / s
+    return M
+
+
+def _congruence(A: np.ndarray) -> np.ndarray:
+    """The matrix ``G`` with ``svec(A' X A) = G svec(X)`` (``X`` is ``A.shape[0]`` square)."""
+    n_in, n_out = A.shape
+    ri, ci, si = svec_index(n_in)
+    ro, co, so = svec_index(n_out)
+    # A' E A for the svec basis element E of (a, b): (A[a, i] A[b, j] + A[b, i] A[a, j]) / s for a != b
+    Ga = A[ri][:, ro] * A[ci][:, co]                     # [basis, out]: A[a, i] A[b, j]
+    Gb = A[ci][:, ro] * A[ri][:, co]                     # A[b, i] A[a, j]
+    off = (ri != ci)[:, None]
+    G = np.where(off, (Ga + Gb) / _SQ2, Ga)              # E = (e_a e_b' + e_b e_a') / sqrt(2) off the diagonal
+    return (G * so[None, :]).T
+
+
+@dataclass
+class LmiProblem:
+    """``minimise t`` over symmetric ``X_v`` (sizes ``dims``) and ``t``, subject to added LMIs and bounds."""
+
+    dims: list
+    _lmis: list = field(default_factory=list)             # (size, C0, [(v, A or None, c)])
+    _bounds: list = field(default_factory=list)           # (v, lower)
+    _forms: list = field(default_factory=list)            # [(v, W)]: t >= sum <W, X_v>
+
+    def lmi(self, C0: np.ndarray, terms) -> None:
+        """Ask ``C0 + sum c A' X_v A >= 0`` (``terms``: ``(v, A, c)``, ``A`` None for ``c X_v``)."""
+        self._lmis.append((C0.shape[0], np.asarray(C0, float), list(terms)))
+
+    def lower(self, v: int, value: float) -> None:
+        """Ask ``X_v >= value I``."""
+        self._bounds.append((v, float(value)))
+
+    def bound_by_t(self, form) -> None:
+        """Ask ``t >= sum <W, X_v>`` (``form``: ``(v, W)`` pairs)."""
+        self._forms.append(list(form))
+
+    def solve(self, settings: dict) -> tuple[str, list, float, float]:
+        """Solve with Clarabel; ``(status, [X_v], t, seconds)``. Status is cvxpy's word (``"optimal"``,
+        ``"optimal_inaccurate"``, ``"infeasible"``, ...)."""
+        import clarabel
+        from scipy import sparse
+
+        nv = [d * (d + 1) // 2 for d in self.dims]
+        off = np.concatenate([[0], np.cumsum(nv)]).astype(int)
+        n = int(off[-1]) + 1                               # the last variable is t
+        rows, cols, vals, b, cones, row = [], [], [], [], [], 0
+        for size, C0, terms in self._lmis:
+            m = size * (size + 1) // 2
+            for v, A, c in terms:
+                G = (np.eye(nv[v]) if A is None else _congruence(np.asarray(A, float))) * float(c)
+                rr, cc = np.nonzero(G)
+                rows.append(rr + row)
+                cols.append(cc + off[v])
+                vals.append(-G[rr, cc])                    # s = b - A x = svec(C0 + sum G x) -> A = -G
+            b.append(_svec(C0))
+            cones.append(clarabel.PSDTriangleConeT(size))
+            row += m
+        for v, lo in self._bounds:
+            d = self.dims[v]
+            rows.append(np.arange(nv[v]) + row)
+            cols.append(np.arange(nv[v]) + off[v])
+            vals.append(-np.ones(nv[v]))
+            b.append(-lo * _svec(np.eye(d)))
+            cones.append(clarabel.PSDTriangleConeT(d))
+            row += nv[v]
+        for form in self._forms:                           # s = t - sum <W, X> >= 0
+            rows.append(np.array([row]))
+            cols.append(np.array([n - 1]))
+            vals.append(np.array([-1.0]))
+            for v, W in form:
+                w = _svec(0.5 * (W + W.T))
+                rows.append(np.full(nv[v], row))
+                cols.append(np.arange(nv[v]) + off[v])
+                vals.append(w)
+            b.append(np.zeros(1))
+            cones.append(clarabel.NonnegativeConeT(1))
+            row += 1
+        A = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(row, n))
+        del rows, cols, vals
+        q = np.zeros(n)
+        q[-1] = 1.0
+        st = clarabel.DefaultSettings()
+        st.verbose = False
+        for k, v in settings.items():
+            setattr(st, k, v)
+        t0 = time.perf_counter()
+        sol = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, A, np.concatenate(b), cones, st).solve()
+        secs = time.perf_counter() - t0
+        status = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate", "PrimalInfeasible": "infeasible",
+                  "AlmostPrimalInfeasible": "infeasible_inaccurate", "DualInfeasible": "unbounded"}.get(
+            str(sol.status), str(sol.status))
+        x = np.asarray(sol.x)
+        Xs = [smat(x[off[v]:off[v + 1]], d) for v, d in enumerate(self.dims)]
+        return status, Xs, float(x[-1]), secs

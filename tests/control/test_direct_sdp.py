@@ -1,0 +1,56 @@
+"""The direct Clarabel assembly of congruence LMIs (``netsus.control._direct_sdp``) against numpy identities and
+against cvxpy with Clarabel on the same problem."""
+from __future__ import annotations
+
+import cvxpy as cp
+import numpy as np
+
+from netsus.control._direct_sdp import LmiProblem, _congruence, _svec, smat
+
+
+def test_svec_conventions():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(5, 5))
+    X = X + X.T
+    Y = rng.normal(size=(5, 5))
+    Y = Y + Y.T
+    A = rng.normal(size=(5, 3))
+    assert np.allclose(smat(_svec(X), 5), X)
+    assert np.isclose(_svec(X) @ _svec(Y), np.trace(X @ Y))          # the inner product is kept
+    assert np.allclose(_svec(A.T @ X @ A), _congruence(A) @ _svec(X))
+    assert np.allclose(_svec(np.array([[1.0, 2.0], [2.0, 3.0]])), [1.0, 2.0 * 2 ** 0.5, 3.0])  # Clarabel's order
+
+
+def test_same_optimum_as_cvxpy():
+    """Two coupled Lyapunov inequalities, minimise the larger trace: the direct assembly and cvxpy agree."""
+    rng = np.random.default_rng(1)
+    A1, B1 = 0.5 * rng.normal(size=(3, 3)), 0.5 * rng.normal(size=(4, 3)).T
+    W0, W1 = np.diag([1.0, 2.0, 3.0]), np.eye(4)
+    pr = LmiProblem([3, 4])
+    pr.lmi(-np.eye(3), [(0, None, 1.0), (1, B1.T, -1.0)])            # X0 - B1 X1 B1' - I >= 0
+    pr.lmi(-np.eye(4), [(1, None, 1.0), (0, A1 @ B1, -0.5)])         # X1 - 0.5 (A1 B1)' X0 (A1 B1) - I >= 0
+    pr.lower(0, 1e-6)
+    pr.lower(1, 1e-6)
+    pr.bound_by_t([(0, W0)])
+    pr.bound_by_t([(1, W1)])
+    status, Xs, t, _secs = pr.solve({})
+    X0, X1, tt = cp.Variable((3, 3), symmetric=True), cp.Variable((4, 4), symmetric=True), cp.Variable()
+    prob = cp.Problem(cp.Minimize(tt), [X0 - B1 @ X1 @ B1.T - np.eye(3) >> 0,
+                                        X1 - 0.5 * (A1 @ B1).T @ X0 @ (A1 @ B1) - np.eye(4) >> 0,
+                                        X0 >> 1e-6 * np.eye(3), X1 >> 1e-6 * np.eye(4),
+                                        tt >= cp.trace(W0 @ X0), tt >= cp.trace(W1 @ X1)])
+    prob.solve(solver="CLARABEL")
+    assert status == "optimal" and abs(t - prob.value) <= 1e-6 * abs(prob.value)
+    assert np.allclose(Xs[0], X0.value, atol=1e-5)      # the binding one (X1 is not unique)
+    # and the point satisfies the LMIs in numpy
+    assert np.linalg.eigvalsh(Xs[0] - B1 @ Xs[1] @ B1.T - np.eye(3))[0] > -1e-7
+    assert np.linalg.eigvalsh(Xs[1] - 0.5 * (A1 @ B1).T @ Xs[0] @ (A1 @ B1) - np.eye(4))[0] > -1e-7
+    assert max(np.trace(W0 @ Xs[0]), np.trace(W1 @ Xs[1])) <= t * (1 + 1e-7)
+
+
+def test_infeasible_is_reported():
+    pr = LmiProblem([2])
+    pr.lmi(-np.eye(2), [(0, None, -1.0)])                              # -X - I >= 0 with X >= 0: infeasible
+    pr.lower(0, 0.0)
+    pr.bound_by_t([(0, np.eye(2))])
+    assert pr.solve({})[0].startswith("infeasible")
