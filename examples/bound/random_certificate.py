@@ -18,11 +18,10 @@ import json
 import sys
 
 from netsus._io import atomic_write_json
-from netsus.control import is_receiver, load_controller
 from netsus.control.random_certificate import certify_receiver_random_pieces
 from netsus.control.trigger_certificate import TRIGGERS
-from netsus.design import DesignError, load_problem
-from netsus.design.sound_receiver import bound_problem
+from netsus.design import DesignError
+from netsus.design.sound_receiver import load_receiver
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument("problem")
@@ -45,12 +44,7 @@ def _progress(c):
 
 
 try:
-    p = load_problem(a.problem)
-    ctrl = load_controller(a.receiver)
-    if not is_receiver(ctrl):
-        raise ValueError(f"{a.receiver}: not a time-stamped receiver (a DOFC: see netsus analyze --random-delay)")
-    lo = p.faults.effectiveness_min if a.rho_min is None else a.rho_min
-    hi = p.faults.effectiveness_max if a.rho_max is None else a.rho_max
+    bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
     if a.epsilon is not None and a.trigger is None:
         raise ValueError("--epsilon needs --trigger")
     if a.trigger is not None and getattr(ctrl, "silence", None) is None:
@@ -58,7 +52,7 @@ try:
                          f"unsent samples (design it with [sound] silence)")
     trig = None if a.trigger is None else {"kind": a.trigger,
                                            "epsilon": ctrl.silence if a.epsilon is None else a.epsilon}
-    out = certify_receiver_random_pieces(ctrl, bound_problem(p), "wk", rho_range=(lo, hi), pieces=a.pieces,
+    out = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces,
                                          margin=a.margin, jobs=a.jobs, trigger=trig, progress=_progress)
 except (ValueError, DesignError) as err:
     sys.exit(f"random_certificate.py: {err}")

@@ -17,10 +17,9 @@ import json
 import sys
 
 from netsus._io import atomic_write_json
-from netsus.control import is_receiver, load_controller
 from netsus.control.rate_certificate import certify_receiver_random_rate
-from netsus.design import DesignError, load_problem
-from netsus.design.sound_receiver import bound_problem
+from netsus.design import DesignError
+from netsus.design.sound_receiver import load_receiver
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument("problem")
@@ -35,13 +34,8 @@ a = ap.parse_args()
 
 
 try:
-    p = load_problem(a.problem)
-    ctrl = load_controller(a.receiver)
-    if not is_receiver(ctrl):
-        raise ValueError(f"{a.receiver}: not a time-stamped receiver (a DOFC: see netsus analyze --random-delay)")
-    lo = p.faults.effectiveness_min if a.rho_min is None else a.rho_min
-    hi = p.faults.effectiveness_max if a.rho_max is None else a.rho_max
-    out = certify_receiver_random_rate(ctrl, bound_problem(p), "wk", rho_range=(lo, hi), cells=a.cells, rate=a.rate,
+    bp, ctrl, rng = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
+    out = certify_receiver_random_rate(ctrl, bp, "wk", rho_range=rng, cells=a.cells, rate=a.rate,
                                        margin=a.margin)
 except (ValueError, DesignError) as err:
     sys.exit(f"rate_certificate.py: {err}")

@@ -65,7 +65,7 @@ from ..control.trigger_certificate import COVERED, DYNAMIC_MIN_THETA
 from .errors import InfeasibleError
 from .problem import DesignProblem
 
-__all__ = ["bound_problem", "receiver_design", "receiver_certificate_dict", "RECEIVER_ASSUMPTIONS"]
+__all__ = ["bound_problem", "load_receiver", "receiver_design", "receiver_certificate_dict", "RECEIVER_ASSUMPTIONS"]
 
 RECEIVER_ASSUMPTIONS = [
     "Linear quarter car (eq. 2, Table I) with the ISO 8608 road-velocity filter and the ISO 2631-1 Wk filter "
@@ -75,6 +75,23 @@ RECEIVER_ASSUMPTIONS = [
     "The guaranteed RMS is for the white road-velocity input of the ISO road at the given speed (the "
     "stationary mean square of the switched loop, whatever the delivery pattern).",
 ]
+
+
+def load_receiver(problem_path, receiver_path, rho_min: float | None = None, rho_max: float | None = None):
+    """A design problem file and a receiver's certificate file, for the receiver proofs' scripts: ``(problem,
+    receiver, (rho_min, rho_max))``, ``problem`` the :func:`bound_problem` of the file and the interval the
+    problem's effectiveness interval unless given. Raises ``ValueError`` when the certificate holds a DOFC, not a
+    time-stamped receiver."""
+    from ..control import is_receiver, load_controller
+    from .problem import load_problem
+
+    p = load_problem(problem_path)
+    ctrl = load_controller(receiver_path)
+    if not is_receiver(ctrl):
+        raise ValueError(f"{receiver_path}: not a time-stamped receiver (a DOFC: see netsus analyze --random-delay)")
+    lo = p.faults.effectiveness_min if rho_min is None else rho_min
+    hi = p.faults.effectiveness_max if rho_max is None else rho_max
+    return bound_problem(p), ctrl, (lo, hi)
 
 
 def bound_problem(problem: DesignProblem, travel_budget: float | None = None, tyre_budget: float | None = None,
