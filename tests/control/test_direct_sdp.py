@@ -48,6 +48,22 @@ def test_same_optimum_as_cvxpy():
     assert max(np.trace(W0 @ Xs[0]), np.trace(W1 @ Xs[1])) <= t * (1 + 1e-7)
 
 
+def test_direct_and_cvxpy_backends_agree_on_a_random_problem():
+    """The same LmiProblem through both backends (its own cvxpy formulation): the same optimum."""
+    rng = np.random.default_rng(2)
+    pr = LmiProblem([3, 3, 2])
+    for v, w in ((0, 1), (1, 2), (2, 0)):
+        A = 0.4 * rng.normal(size=(pr.dims[w], pr.dims[v]))
+        C = rng.normal(size=(pr.dims[v], pr.dims[v]))
+        pr.lmi(-np.eye(pr.dims[v]) - C @ C.T, [(v, None, 1.0), (w, A, -0.8)])
+    for v in range(3):
+        pr.lower(v, 1e-6)
+        pr.bound_by_t([(v, np.eye(pr.dims[v]))])
+    s1, _X1, t1, _ = pr.solve({})
+    s2, _X2, t2, _ = pr.solve({}, backend="cvxpy")
+    assert s1 == s2 == "optimal" and abs(t1 - t2) <= 1e-6 * abs(t1)
+
+
 def test_infeasible_is_reported():
     pr = LmiProblem([2])
     pr.lmi(-np.eye(2), [(0, None, -1.0)])                              # -X - I >= 0 with X >= 0: infeasible

@@ -1,9 +1,11 @@
 """Linear matrix inequalities in congruence form, assembled straight into Clarabel's standard form.
 
 Some certificates are a sum of many LMIs of the form ``C0 + sum_k c_k A_k' X_(v_k) A_k >= 0`` (``X_v`` symmetric
-matrix variables). cvxpy's canonicalisation of such sums keeps expression trees and several copies of the
-data: on the rate-bounded receiver certificate (:mod:`netsus.control.rate_certificate`) it takes about as
-much memory as Clarabel itself. This module writes the problem data directly: ``minimise t`` subject to the
+matrix variables). cvxpy's canonicalisation of such sums keeps expression trees and copies of the data: on
+the rate-bounded receiver certificate (:mod:`netsus.control.rate_certificate`, fast network, two cells) it
+costs 16 % more peak memory and 12 % more time than this module (``bench/bench_direct_sdp.py``), which on the
+whole fault interval (17.8 GB) is the difference between fitting on the 23 GB machine or not. This module
+writes the problem data directly: ``minimise t`` subject to the
 LMIs, ``X_v >= lower_v I`` and ``t >= <W_j, X>`` (linear forms), in Clarabel's form ``A x + s = b, s in K``
 (Goulart & Chen, *Clarabel*, arXiv:2405.12762, 2024: the PSD cone is the upper triangle, column by column,
 off-diagonal entries scaled by sqrt(2), so ``<svec(X), svec(Y)> = tr(X Y)``).
@@ -83,9 +85,31 @@ class LmiProblem:
         """Ask ``t >= sum <W, X_v>`` (``form``: ``(v, W)`` pairs)."""
         self._forms.append(list(form))
 
-    def solve(self, settings: dict) -> tuple[str, list, float, float]:
+    def to_cvxpy(self):
+        """The same problem written in cvxpy: ``(problem, [X_v], t)`` (the baseline of
+        ``bench/bench_direct_sdp.py`` and a second formulation for the test)."""
+        import cvxpy as cp
+
+        X = [cp.Variable((d, d), symmetric=True) for d in self.dims]
+        t = cp.Variable()
+        cons = []
+        for _size, C0, terms in self._lmis:
+            M = C0
+            for v, A, c in terms:
+                M = M + c * (X[v] if A is None else A.T @ X[v] @ A)
+            cons.append(M >> 0)
+        cons += [X[v] >> lo * np.eye(self.dims[v]) for v, lo in self._bounds]
+        cons += [t >= sum(cp.trace(W @ X[v]) for v, W in form) for form in self._forms]
+        return cp.Problem(cp.Minimize(t), cons), X, t
+
+    def solve(self, settings: dict, backend: str = "direct") -> tuple[str, list, float, float]:
         """Solve with Clarabel; ``(status, [X_v], t, seconds)``. Status is cvxpy's word (``"optimal"``,
-        ``"optimal_inaccurate"``, ``"infeasible"``, ...)."""
+        ``"optimal_inaccurate"``, ``"infeasible"``, ...). ``backend = "cvxpy"`` solves :meth:`to_cvxpy` instead
+        (the same solver and settings; seconds include the canonicalisation)."""
+        if backend == "cvxpy":
+            return self._solve_cvxpy(settings)
+        if backend != "direct":
+            raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
         import clarabel
         from scipy import sparse
 
@@ -141,3 +165,21 @@ class LmiProblem:
         x = np.asarray(sol.x)
         Xs = [smat(x[off[v]:off[v + 1]], d) for v, d in enumerate(self.dims)]
         return status, Xs, float(x[-1]), secs
+
+    def _solve_cvxpy(self, settings: dict):
+        import warnings
+
+        import cvxpy as cp
+
+        prob, X, t = self.to_cvxpy()
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            try:
+                prob.solve(solver="CLARABEL", **settings)
+            except cp.error.SolverError:
+                return "solver_error", [], float("nan"), time.perf_counter() - t0
+        secs = time.perf_counter() - t0
+        if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+            return str(prob.status), [], float("nan"), secs
+        return str(prob.status), [0.5 * (x.value + x.value.T) for x in X], float(t.value), secs

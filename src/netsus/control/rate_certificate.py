@@ -36,9 +36,9 @@ cost(n) - delta E|xi_n|^2 + noise(n)``: mean-square exponential stability, and a
 (the noise term is affine in rho on each cell, so its largest value is at a knot; the channel's chain does not
 depend on rho, so its long-run law ``pi`` is the one of :mod:`netsus.control.random_certificate`).
 
-Solving. One SDP over all knots, assembled directly in Clarabel's form (:mod:`netsus.control._direct_sdp`; in
-cvxpy the canonicalisation alone took as much memory again). It takes about 1.2 GB per cell on the fast
-network (6 chain states, 40 inequalities a cell). Solving overlapping windows of cells with the knots between
+Solving. One SDP over all knots, assembled directly in Clarabel's form (:mod:`netsus.control._direct_sdp`;
+through cvxpy the same SDP takes 16 % more memory and 12 % more time: ``bench/bench_direct_sdp.py``). It takes
+about 1.1 GB per cell on the fast network (6 chain states, 40 inequalities a cell). Solving overlapping windows of cells with the knots between
 them fixed was tried and fails: a knot kept from one window leaves Clarabel no interior in the next
 (``NumericalError``), scaled up or not. The inequalities of the knot-crossing boxes are not in the solve (with
 ``d`` small they differ from the cells' vertices by ``O(d)``); like every inequality they are proven by the
@@ -68,7 +68,7 @@ def _box_vertices(lo: float, hi: float, r0: float, r1: float, d: float):
 
 
 def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), cells: int = 16,
-                                 rate: float = 1.0, margin: float = 1e-5) -> dict:
+                                 rate: float = 1.0, margin: float = 1e-5, backend: str = "direct") -> dict:
     """Prove the bound of the module docstring for ``ctrl`` on ``problem`` along every effectiveness path in
     ``rho_range`` whose rate is at most ``rate`` [1/s].
 
@@ -76,7 +76,9 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
     :class:`netsus.bound.BoundProblem`; ``cells`` equal cells between the knots of ``P_s(rho)`` (width 0.05 is
     what Clarabel solves on the fast network); ``rate`` [1/s] the largest ``|d rho / dt|``, i.e. ``|rho_(n+1) -
     rho_n| <= rate * T`` per controller tick ``T`` (at most the cell width); ``margin`` the decrease asked per
-    tick (the re-check proves half of it). Returns plain data: ``proven``, ``ratio`` (RMS bound over passive),
+    tick (the re-check proves half of it); ``backend`` "direct" (default: :mod:`netsus.control._direct_sdp`) or
+    "cvxpy" (the same SDP through cvxpy, more memory; the baseline of ``bench/bench_direct_sdp.py``). Returns
+    plain data: ``proven``, ``ratio`` (RMS bound over passive),
     ``rms_bound``, ``passive_rms``, ``never_worse_than_passive``, ``claim``, ``rate``, ``per_tick``, ``rho_range``,
     ``knots``, ``lmis`` (re-checked), ``lmis_solved``, ``status``, ``min_margin``, ``solve_s``, ``seconds``.
     Raises ``ValueError`` for bad input and a :class:`netsus.design.errors.DesignError` when the solve fails or
@@ -91,6 +93,8 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
         raise ValueError(f"cells = {cells!r} must be an integer in [1, 400]")
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
         raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
+    if backend not in ("direct", "cvxpy"):
+        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
     if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (rate > 0.0 and math.isfinite(rate)):
         raise ValueError(f"rate = {rate!r} 1/s (the largest |d rho/dt|) must be a positive number")
     js = _setup_jump(ctrl, problem, output)
@@ -184,7 +188,7 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
         C0, out = expand(b)
         pr.lmi(0.5 * (C0 + C0.T), [(index[(k, j)], As, c) for k, j, As, c in out])
         solved += 1
-    status, Xs, _t, secs = pr.solve(dict(CLARABEL_SETTINGS))
+    status, Xs, _t, secs = pr.solve(dict(CLARABEL_SETTINGS), backend)
     if status not in ("optimal", "optimal_inaccurate"):
         from ..design.errors import InfeasibleError, SolverError
 
