@@ -58,3 +58,5 @@ def test_bad_input(short):
         certify_receiver_random_rate(ctrl, bp, rho_range=(0.7, 0.6))
     with pytest.raises(ValueError, match="rate = -1"):
         certify_receiver_random_rate(ctrl, bp, rate=-1.0)
+    with pytest.raises(ValueError, match="backend = 'mosek'"):
+        certify_receiver_random_rate(ctrl, bp, backend="mosek")
