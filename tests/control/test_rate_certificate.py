@@ -8,25 +8,12 @@
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import pytest
 
 from netsus.control.random_delay import receiver_mean_squares
 from netsus.control.rate_certificate import certify_receiver_random_rate
-from netsus.design import load_problem
-from netsus.design.sound_receiver import bound_problem
-
-
-@pytest.fixture(scope="module")
-def short():
-    from netsus.control.timestamped import TimeStampedLQG
-
-    bp = dataclasses.replace(bound_problem(load_problem("examples/sound/fast_problem_receiver.toml")), delay_max=0.005)
-    ctrl = TimeStampedLQG.from_bound(bp, gain="stationary", filter_effectiveness=0.7, force_scale=800.0,
-                                     force_noise=14.0, silence=0.316)
-    return ctrl, bp
 
 
 @pytest.fixture(scope="module")

@@ -189,19 +189,6 @@ def test_dynamic_trigger_constraint_against_an_adversary():
                     assert _adversary_worst_sum(lam, theta, seed=seed, eps_sum=eff, p_sent=p) <= 1e-9, (lam, theta)
 
 
-@pytest.fixture(scope="module")
-def short():
-    """A fast-network receiver for delays of 2-5 ms (at most one sample in flight: an 8-LMI chain, ~12 s)."""
-    import dataclasses
-
-    from netsus.control.timestamped import TimeStampedLQG
-
-    bp = dataclasses.replace(bound_problem(load_problem("examples/sound/fast_problem_receiver.toml")), delay_max=0.005)
-    ctrl = TimeStampedLQG.from_bound(bp, gain="stationary", filter_effectiveness=0.7, force_scale=800.0,
-                                     force_noise=14.0, silence=0.316)
-    return ctrl, bp
-
-
 def test_dynamic_proof_bounds_the_exact_periodic_figure_and_the_simulation(short):
     """The dynamic proof covers every sample sent too, so its bound lies above the exact i.i.d. mean square with
     every sample sent (the moment recursion); the quarter-car simulator behind the dynamic trigger
