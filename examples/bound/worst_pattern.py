@@ -22,11 +22,10 @@ import json
 import sys
 
 from netsus._io import atomic_write_json
-from netsus.control import is_receiver, load_controller
 from netsus.control.delay_patterns import adversary_ratio, worst_periodic_pattern
 from netsus.control.receiver_certificate import LYAPUNOV, certify_receiver
-from netsus.design import DesignError, load_problem
-from netsus.design.sound_receiver import bound_problem
+from netsus.design import DesignError
+from netsus.design.sound_receiver import load_receiver
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument("problem")
@@ -41,10 +40,7 @@ ap.add_argument("--lyapunov", default="phase", choices=LYAPUNOV,
 ap.add_argument("--out", default=None)
 a = ap.parse_args()
 try:
-    ctrl = load_controller(a.receiver)
-    if not is_receiver(ctrl):
-        raise ValueError(f"{a.receiver}: not a time-stamped receiver")
-    bp = bound_problem(load_problem(a.problem))
+    bp, ctrl, _rho = load_receiver(a.problem, a.receiver)
     out = {"receiver": a.receiver,
            "rows": [worst_periodic_pattern(ctrl, bp, r, random_per_period=a.random, seed=a.seed) for r in a.rho]}
     if a.adversary:

@@ -29,10 +29,7 @@ _SQ2 = math.sqrt(2.0)
 def svec_index(n: int):
     """``(rows, cols, scale)`` of the svec entries of an ``n x n`` symmetric matrix (upper triangle, column by
     column; ``scale`` sqrt(2) off the diagonal)."""
-    cols, rows = np.triu_indices(n)[::-1]                 # column-major upper triangle: for j, for i <= j
-    order = np.lexsort((rows, cols))
-    rows, cols = rows[order], cols[order]
-    rows, cols = np.minimum(rows, cols), np.maximum(rows, cols)
+    cols, rows = np.tril_indices(n)                      # (j, i), i <= j, by j then i: the upper triangle by columns
     scale = np.where(rows == cols, 1.0, _SQ2)
     return rows, cols, scale
 

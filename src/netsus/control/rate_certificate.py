@@ -84,8 +84,9 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
     Raises ``ValueError`` for bad input and a :class:`netsus.design.errors.DesignError` when the solve fails or
     the point fails the re-check.
     """
-    from ..design._sdp import raise_on_failures
+    from ..design._sdp import LmiCheck, raise_on_failures, recheck
 
+    t0 = time.perf_counter()
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo < hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min < rho_max")
@@ -159,33 +160,30 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
             out += [(k, j, As, -p * w) for k, w in weights_at(kp, rp)]
         return C0, out
 
-    def evaluate(b, Pk):
-        C0, out = expand(b)
+    def evaluate(C0, out, Pk):
         M = C0.copy()
         for k, j, As, c in out:
             M = M + c * (Pk[k][j] if As is None else As.T @ Pk[k][j] @ As)
         return 0.5 * (M + M.T)
 
-    def noise_form(k):
-        form: dict = {}
-        for (i, j), w in weights.items():
-            form[j] = form.get(j, 0.0) + w * Qs[(i, j)]
-        return [(k, j, W) for j, W in form.items()]
+    noise: dict = {}                              # state j -> sum over transitions into j of pi_i p Q_ij
+    for (i, j), w in weights.items():
+        noise[j] = noise.get(j, 0.0) + w * Qs[(i, j)]
 
     where = (f"i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho path in "
              f"[{lo:g}, {hi:g}] with |d rho/dt| <= {rate:g} 1/s")
-    t0, S = time.perf_counter(), len(dims)
+    S = len(dims)
     index = {(k, i): k * S + i for k in range(K + 1) for i in range(S)}
     pr = LmiProblem([dims[i] for _k in range(K + 1) for i in range(S)])
     for k in range(K + 1):
         for i in range(S):
             pr.lower(index[(k, i)], delta)
-        pr.bound_by_t([(index[(kk, j)], W) for (kk, j, W) in noise_form(k)])
+        pr.bound_by_t([(index[(k, j)], W) for j, W in noise.items()])
+    expanded = [expand(b) for b in blocks]
     solved = 0
-    for b in blocks:
+    for b, (C0, out) in zip(blocks, expanded):
         if b[7]:
             continue                              # the knot-crossing boxes: re-checked below, not solved
-        C0, out = expand(b)
         pr.lmi(0.5 * (C0 + C0.T), [(index[(k, j)], As, c) for k, j, As, c in out])
         solved += 1
     status, Xs, _t, secs = pr.solve(dict(CLARABEL_SETTINGS), backend)
@@ -195,22 +193,17 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
         err = InfeasibleError if status.startswith("infeasible") else SolverError
         raise err(f"rate-bounded receiver certificate: Clarabel status {status!r}; nothing is proven for {where}")
     Pk = [[0.5 * (Xs[index[(k, i)]] + Xs[index[(k, i)]].T) for i in range(S)] for k in range(K + 1)]
-    margins, failures = {}, []
-    for k in range(K + 1):
-        for i in range(len(dims)):
-            ev = float(np.linalg.eigvalsh(Pk[k][i])[0])
-            margins[f"P{i}({knots[k]:g})"] = ev
-            if ev <= 0.0:
-                failures.append((f"P{i}({knots[k]:g})", -ev))
-    for b in blocks:
-        ev = float(np.linalg.eigvalsh(evaluate(b, Pk))[0])
+    margins, failures = recheck([LmiCheck(f"P{i}({knots[k]:g})", Pk[k][i], "pos")
+                                 for k in range(K + 1) for i in range(S)])
+    for b, (C0, out) in zip(blocks, expanded):
+        ev = float(np.linalg.eigvalsh(evaluate(C0, out, Pk))[0])
         name = (f"state {b[0]} {states[b[0]]}, rho {b[2]:g} -> {b[4]:g}"
                 + ("" if b[5] is None else f", rho_s {b[5]:g}") + (" (crossing)" if b[7] else ""))
         margins[name] = ev
         if ev < -0.5 * delta:
             failures.append((name, -ev))
     raise_on_failures(failures, "rate-bounded receiver certificate")
-    val = max(sum(float(np.sum(Pk[kk][j] * W.T)) for (kk, j, W) in noise_form(k)) for k in range(K + 1))
+    val = max(sum(float(np.sum(Pk[k][j] * W.T)) for j, W in noise.items()) for k in range(K + 1))
     ms = (js.cn * val + js.lp.noise_int) / T
     rms, pas = math.sqrt(ms), math.sqrt(js.passive_ms)
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
