@@ -3,6 +3,7 @@ against cvxpy with Clarabel on the same problem."""
 from __future__ import annotations
 
 import cvxpy as cp
+import pytest
 import numpy as np
 
 from netsus.control._direct_sdp import LmiProblem, _congruence, _svec, smat
@@ -70,3 +71,34 @@ def test_infeasible_is_reported():
     pr.lower(0, 0.0)
     pr.bound_by_t([(0, np.eye(2))])
     assert pr.solve({})[0].startswith("infeasible")
+
+
+def test_weighted_epigraphs_and_scalar_variables_against_cvxpy():
+    """Two epigraph variables with weights, a 1 x 1 variable entering a bordered LMI through a row: the same
+    optimum as the problem written by hand in cvxpy (the form of the triggered receiver certificate)."""
+    rng = np.random.default_rng(3)
+    A = 0.3 * rng.normal(size=(3, 4))                  # X0 is 3 x 3, the LMI 4 x 4: [x; e]
+    y = rng.normal(size=(1, 4))
+    E = np.hstack([np.eye(3), np.zeros((3, 1))])       # X0 in the top-left corner
+    r = np.array([[0.0, 0.0, 0.0, 1.0]])               # tau in the bottom-right corner
+    W0, W1 = np.diag([1.0, 2.0, 0.5]), np.eye(3)
+    pr = LmiProblem([3, 1], weights=[0.5, 0.5])
+    pr.lmi(-1e-3 * np.eye(4), [(0, E, 1.0), (1, r, 1.0), (1, y, -0.04), (0, A, -1.0)])
+    pr.lower(0, 1e-6)
+    pr.lower(1, 0.0)
+    pr.bound_by_t([(0, W0)], k=0)
+    pr.bound_by_t([(0, W1)], k=1)
+    pr.bound_by_t([(0, 0.5 * W1)], k=1)
+    status, Xs, obj, _ = pr.solve({})
+    X, tau, t = cp.Variable((3, 3), symmetric=True), cp.Variable(nonneg=True), cp.Variable(2)
+    M = E.T @ X @ E + tau * (r.T @ r) - 0.04 * tau * (y.T @ y) - A.T @ X @ A - 1e-3 * np.eye(4)
+    prob = cp.Problem(cp.Minimize(0.5 * t[0] + 0.5 * t[1]),
+                      [0.5 * (M + M.T) >> 0, X >> 1e-6 * np.eye(3), t[0] >= cp.trace(W0 @ X),
+                       t[1] >= cp.trace(W1 @ X), t[1] >= 0.5 * cp.trace(W1 @ X)])
+    prob.solve(solver="CLARABEL")
+    assert status == "optimal" and abs(obj - prob.value) <= 1e-6 * abs(prob.value)
+    assert Xs[1].shape == (1, 1) and Xs[1][0, 0] >= -1e-9
+    s2, _X2, obj2, _ = pr.solve({}, backend="cvxpy")
+    assert s2 == "optimal" and abs(obj2 - obj) <= 1e-6 * abs(obj)
+    with pytest.raises(ValueError, match="k = 2"):
+        pr.bound_by_t([(0, W0)], k=2)

@@ -17,6 +17,7 @@
   ``epsilon / sqrt(theta)``; the dynamic proof's bound lies above the exact
   every-sample-sent figure and above the simulated loop behind the dynamic trigger; ``proof_covers`` maps each
   trigger to the proofs that cover it;
+* the SDP assembled straight for Clarabel and the same SDP through cvxpy give the same bound;
 * bad input is refused.
 (The chain it is built on is checked against the receiver's own processing in
 ``tests/network/test_fifo_chain.py``.)
@@ -213,6 +214,20 @@ def test_dynamic_proof_bounds_the_exact_periodic_figure_and_the_simulation(short
     r = simulate_timestamped(ctrl, veh, road, 60.0, network=net(), trigger=trig, fault=1.0).result
     assert 0.3 < r.transmission_rate < 0.8
     assert r.metrics(settle=2.0)["wk_rms_m_s2"] / base <= dynamic.ratio * 1.01
+
+
+def test_direct_assembly_and_cvxpy_give_the_same_proof(short):
+    """The SDP assembled straight for Clarabel (the default) and the same SDP written in cvxpy: the same bound to
+    the solver's accuracy, behind the relative trigger (a multiplier per unsent action) and with every sample
+    sent; each re-checked in numpy. (The dynamic proof on the fast receiver: 0.9203175 and 0.9203169,
+    ``bench/bench_direct_sdp.py --proof trigger``.)"""
+    ctrl, bp = short
+    for kw in ({"trigger": "relative"}, {"sent_only": True}):
+        a = certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), **kw)
+        b = certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), backend="cvxpy", **kw)
+        assert a.proven and b.proven and a.ratio == pytest.approx(b.ratio, rel=2e-5)
+    with pytest.raises(ValueError, match="backend = 'mosek'"):
+        certify_receiver_trigger(ctrl, bp, rho_range=(1.0, 1.0), backend="mosek")
 
 
 def test_proof_covers():

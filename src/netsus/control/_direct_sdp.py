@@ -3,10 +3,11 @@
 Some certificates are a sum of many LMIs of the form ``C0 + sum_k c_k A_k' X_(v_k) A_k >= 0`` (``X_v`` symmetric
 matrix variables). cvxpy's canonicalisation of such sums keeps expression trees and copies of the data: on
 the rate-bounded receiver certificate (:mod:`netsus.control.rate_certificate`, fast network, two cells) it
-costs 16 % more peak memory and 12 % more time than this module (``bench/bench_direct_sdp.py``), which on the
-whole fault interval (17.8 GB) is the difference between fitting on the 23 GB machine or not. This module
-writes the problem data directly: ``minimise t`` subject to the
-LMIs, ``X_v >= lower_v I`` and ``t >= <W_j, X>`` (linear forms), in Clarabel's form ``A x + s = b, s in K``
+costs 16 % more peak memory and 12 % more time than this module, on the proof behind the trigger
+(:mod:`netsus.control.trigger_certificate`) 16 % more memory at the same time (``bench/bench_direct_sdp.py``);
+on the whole fault interval of the rate proof (17.8 GB) that is the difference between fitting on the 23 GB
+machine or not. This module writes the problem data directly: ``minimise sum_k w_k t_k`` subject to the
+LMIs, ``X_v >= lower_v I`` and ``t_k >= <W_j, X>`` (linear forms), in Clarabel's form ``A x + s = b, s in K``
 (Goulart & Chen, *Clarabel*, arXiv:2405.12762, 2024: the PSD cone is the upper triangle, column by column,
 off-diagonal entries scaled by sqrt(2), so ``<svec(X), svec(Y)> = tr(X Y)``).
 
@@ -63,12 +64,14 @@ def _congruence(A: np.ndarray) -> np.ndarray:
 
 @dataclass
 class LmiProblem:
-    """``minimise t`` over symmetric ``X_v`` (sizes ``dims``) and ``t``, subject to added LMIs and bounds."""
+    """``minimise sum_k w_k t_k`` over symmetric ``X_v`` (sizes ``dims``) and ``t_k`` (``weights``, default one
+    ``t`` of weight 1), subject to added LMIs and bounds. A scalar variable is a ``1 x 1`` ``X_v``."""
 
     dims: list
+    weights: list = field(default_factory=lambda: [1.0])
     _lmis: list = field(default_factory=list)             # (size, C0, [(v, A or None, c)])
     _bounds: list = field(default_factory=list)           # (v, lower)
-    _forms: list = field(default_factory=list)            # [(v, W)]: t >= sum <W, X_v>
+    _forms: list = field(default_factory=list)            # (k, [(v, W)]): t_k >= sum <W, X_v>
 
     def lmi(self, C0: np.ndarray, terms) -> None:
         """Ask ``C0 + sum c A' X_v A >= 0`` (``terms``: ``(v, A, c)``, ``A`` None for ``c X_v``)."""
@@ -78,9 +81,11 @@ class LmiProblem:
         """Ask ``X_v >= value I``."""
         self._bounds.append((v, float(value)))
 
-    def bound_by_t(self, form) -> None:
-        """Ask ``t >= sum <W, X_v>`` (``form``: ``(v, W)`` pairs)."""
-        self._forms.append(list(form))
+    def bound_by_t(self, form, k: int = 0) -> None:
+        """Ask ``t_k >= sum <W, X_v>`` (``form``: ``(v, W)`` pairs)."""
+        if not (0 <= k < len(self.weights)):
+            raise ValueError(f"k = {k!r}: this problem has {len(self.weights)} epigraph variables t_k")
+        self._forms.append((int(k), list(form)))
 
     def to_cvxpy(self):
         """The same problem written in cvxpy: ``(problem, [X_v], t)`` (the baseline of
@@ -88,7 +93,7 @@ class LmiProblem:
         import cvxpy as cp
 
         X = [cp.Variable((d, d), symmetric=True) for d in self.dims]
-        t = cp.Variable()
+        t = cp.Variable(len(self.weights))
         cons = []
         for _size, C0, terms in self._lmis:
             M = C0
@@ -96,13 +101,13 @@ class LmiProblem:
                 M = M + c * (X[v] if A is None else A.T @ X[v] @ A)
             cons.append(M >> 0)
         cons += [X[v] >> lo * np.eye(self.dims[v]) for v, lo in self._bounds]
-        cons += [t >= sum(cp.trace(W @ X[v]) for v, W in form) for form in self._forms]
-        return cp.Problem(cp.Minimize(t), cons), X, t
+        cons += [t[k] >= sum(cp.trace(W @ X[v]) for v, W in form) for k, form in self._forms]
+        return cp.Problem(cp.Minimize(np.asarray(self.weights, float) @ t), cons), X, t
 
     def solve(self, settings: dict, backend: str = "direct") -> tuple[str, list, float, float]:
-        """Solve with Clarabel; ``(status, [X_v], t, seconds)``. Status is cvxpy's word (``"optimal"``,
-        ``"optimal_inaccurate"``, ``"infeasible"``, ...). ``backend = "cvxpy"`` solves :meth:`to_cvxpy` instead
-        (the same solver and settings; seconds include the canonicalisation)."""
+        """Solve with Clarabel; ``(status, [X_v], objective, seconds)`` (the objective ``sum w_k t_k``). Status is
+        cvxpy's word (``"optimal"``, ``"optimal_inaccurate"``, ``"infeasible"``, ...). ``backend = "cvxpy"``
+        solves :meth:`to_cvxpy` instead (the same solver and settings; seconds include the canonicalisation)."""
         if backend == "cvxpy":
             return self._solve_cvxpy(settings)
         if backend != "direct":
@@ -112,7 +117,8 @@ class LmiProblem:
 
         nv = [d * (d + 1) // 2 for d in self.dims]
         off = np.concatenate([[0], np.cumsum(nv)]).astype(int)
-        n = int(off[-1]) + 1                               # the last variable is t
+        nt = len(self.weights)
+        n = int(off[-1]) + nt                              # the last nt variables are t_k
         rows, cols, vals, b, cones, row = [], [], [], [], [], 0
         for size, C0, terms in self._lmis:
             m = size * (size + 1) // 2
@@ -133,9 +139,9 @@ class LmiProblem:
             b.append(-lo * _svec(np.eye(d)))
             cones.append(clarabel.PSDTriangleConeT(d))
             row += nv[v]
-        for form in self._forms:                           # s = t - sum <W, X> >= 0
+        for k, form in self._forms:                        # s = t_k - sum <W, X> >= 0
             rows.append(np.array([row]))
-            cols.append(np.array([n - 1]))
+            cols.append(np.array([off[-1] + k]))
             vals.append(np.array([-1.0]))
             for v, W in form:
                 w = _svec(0.5 * (W + W.T))
@@ -148,7 +154,7 @@ class LmiProblem:
         A = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(row, n))
         del rows, cols, vals
         q = np.zeros(n)
-        q[-1] = 1.0
+        q[off[-1]:] = np.asarray(self.weights, float)
         st = clarabel.DefaultSettings()
         st.verbose = False
         for k, v in settings.items():
@@ -161,7 +167,7 @@ class LmiProblem:
             str(sol.status), str(sol.status))
         x = np.asarray(sol.x)
         Xs = [smat(x[off[v]:off[v + 1]], d) for v, d in enumerate(self.dims)]
-        return status, Xs, float(x[-1]), secs
+        return status, Xs, float(q @ x), secs
 
     def _solve_cvxpy(self, settings: dict):
         import warnings
@@ -179,4 +185,4 @@ class LmiProblem:
         secs = time.perf_counter() - t0
         if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             return str(prob.status), [], float("nan"), secs
-        return str(prob.status), [0.5 * (x.value + x.value.T) for x in X], float(t.value), secs
+        return str(prob.status), [0.5 * (x.value + x.value.T) for x in X], float(prob.value), secs

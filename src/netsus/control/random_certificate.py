@@ -154,6 +154,22 @@ def solve_jump_lmi(prob, solver: str, verbose: bool, what: str, where: str) -> t
     return status, secs
 
 
+def solve_lmi_problem(pr, backend: str, what: str, where: str) -> tuple[str, list, float]:
+    """Solve a :class:`netsus.control._direct_sdp.LmiProblem` ``pr`` with Clarabel (``backend`` "direct" or
+    "cvxpy"); ``(status, [X_v], seconds)`` when it is optimal (or ``optimal_inaccurate``: the numpy re-check that
+    follows decides). Any other status is a :class:`netsus.design.errors.DesignError` naming ``what`` and
+    ``where``, as in :func:`solve_jump_lmi`."""
+    from ..design.errors import InfeasibleError, SolverError
+
+    status, Xs, _obj, secs = pr.solve(dict(CLARABEL_SETTINGS), backend)
+    if status.startswith("infeasible"):
+        raise InfeasibleError(f"{what}: infeasible ({status}): no mean-square decrease with one quadratic form per "
+                              f"channel state for {where}; nothing is proven")
+    if status not in ("optimal", "optimal_inaccurate"):
+        raise SolverError(f"{what}: Clarabel status {status!r}; nothing is proven for {where}")
+    return status, Xs, secs
+
+
 @dataclass
 class _JumpSetup:
     """The receiver's Markov jump system in the certificate's coordinates (error coordinates, scaled)."""

@@ -56,8 +56,8 @@ import time
 import numpy as np
 
 from ._direct_sdp import LmiProblem
-from .random_certificate import _setup_jump
-from .receiver_certificate import CLARABEL_SETTINGS, _piece_cores
+from .random_certificate import _setup_jump, solve_lmi_problem
+from .receiver_certificate import _piece_cores
 
 __all__ = ["certify_receiver_random_rate"]
 
@@ -186,12 +186,7 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
             continue                              # the knot-crossing boxes: re-checked below, not solved
         pr.lmi(0.5 * (C0 + C0.T), [(index[(k, j)], As, c) for k, j, As, c in out])
         solved += 1
-    status, Xs, _t, secs = pr.solve(dict(CLARABEL_SETTINGS), backend)
-    if status not in ("optimal", "optimal_inaccurate"):
-        from ..design.errors import InfeasibleError, SolverError
-
-        err = InfeasibleError if status.startswith("infeasible") else SolverError
-        raise err(f"rate-bounded receiver certificate: Clarabel status {status!r}; nothing is proven for {where}")
+    status, Xs, secs = solve_lmi_problem(pr, backend, "rate-bounded receiver certificate", where)
     Pk = [[0.5 * (Xs[index[(k, i)]] + Xs[index[(k, i)]].T) for i in range(S)] for k in range(K + 1)]
     margins, failures = recheck([LmiCheck(f"P{i}({knots[k]:g})", Pk[k][i], "pos")
                                  for k in range(K + 1) for i in range(S)])

@@ -76,6 +76,10 @@ and the dynamic trigger's sums in a simulation). So a receiver proven behind the
 eps^2 = 0.1 is epsilon 0.31623, just above 0.316. :func:`proof_covers` says whether a proof covers a given
 trigger object.
 
+The SDP is assembled straight in Clarabel's form (:mod:`netsus.control._direct_sdp`; ``backend = "cvxpy"`` writes
+the same SDP in cvxpy, 1.16 x the peak memory on the fast receiver: ``bench/bench_direct_sdp.py --proof
+trigger``); the numpy re-check of every inequality, not the solver's status, is the proof.
+
 Not covered: loss, a channel that drops stale packets, the integral trigger's other readings (a sliding
 window, the ``current`` or ``held`` right-hand side), and the start-up before the first sample arrives (the
 receiver has no reference value then; it does not change the long-run figure or stability).
@@ -86,7 +90,8 @@ import math
 
 import numpy as np
 
-from .random_certificate import solve_jump_lmi
+from ._direct_sdp import LmiProblem
+from .random_certificate import solve_lmi_problem
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
@@ -124,7 +129,7 @@ KEEP = 0.1
 
 def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output: str = "wk", rho_range=(0.2, 1.0),
                              margin: float = 1e-5, sent_only: bool = False, trigger: str = "integral",
-                             solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
+                             backend: str = "direct") -> ReceiverCertificate:
     """Prove the bound of the module docstring for ``ctrl`` behind ``trigger`` (relative, integral or dynamic) with
     ``epsilon``.
 
@@ -135,14 +140,13 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     asked per tick (scaled coordinates; the re-check proves at least ``KEEP`` of it, ``info["margin_proven"]``;
     raised once by ``RETRY_FACTOR`` when the solver's point fails the re-check, ``info["margins_tried"]``);
     ``sent_only``: only the action "send"
-    (periodic transmission, for comparison). Returns a :class:`ReceiverCertificate` (``info["delay_model"] =
+    (periodic transmission, for comparison); ``backend``: "direct" (default, the SDP assembled straight for
+    Clarabel, :mod:`netsus.control._direct_sdp`) or "cvxpy" (the same SDP through cvxpy). Returns a :class:`ReceiverCertificate` (``info["delay_model"] =
     "iid_uniform"``, ``info["trigger"]``). Raises ``ValueError`` for bad input and the
     :class:`netsus.design.errors.DesignError` family when the solve or the numpy re-check fails.
     """
-    import cvxpy as cp
-
     from ..bound.ages import uniform_delay_cdf
-    from ..design._sdp import LmiCheck, assemble, raise_on_failures, recheck
+    from ..design._sdp import LmiCheck, raise_on_failures, recheck
     from ..network.fifo_chain import triggered_fifo_chain
 
     lo, hi = (float(v) for v in rho_range)
@@ -158,6 +162,8 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         raise ValueError(f"epsilon = {epsilon!r} (the relative trigger's, dimensionless) must be in (0, 1)")
     if trigger not in TRIGGERS:
         raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
+    if backend not in ("direct", "cvxpy"):
+        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
     if problem.sensor_noise_rms != 0:
         raise ValueError(f"sensor_noise_rms = {problem.sensor_noise_rms:g} m/s^2: this certificate is written for "
                          f"the bound's noise-free accelerometer (0)")
@@ -192,14 +198,22 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         Q[:2 * n, :2 * n] = co.plant_noise(lp.Qd, modes[i].m)
         Qs[i] = Q
 
+    # the variables: P_s per used state, then the multipliers tau (1 x 1): one common to every LMI for the
+    # summed proofs, one per action "not sent" for the relative one
+    index = {i: v for v, i in enumerate(used)}
+    taus = []                                        # the variable indices of the tau's, allocated as they are met
+
+    def new_tau():
+        taus.append(len(used) + len(taus))
+        return taus[-1]
     verts = sorted({lo, hi})
-    common = cp.Variable(nonneg=True) if trigger in SUMMED else None
-    blocks = []                                      # (src, action, rs, rt, ys, [(p, dst, As, Fs)], tau)
+    blocks = []                                      # (src, action, rs, rt, ys, [(p, dst, As, Fs)], tau index)
     for (i, a), outs in sorted(actions.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
         # the multiplier: at an unsent sample always; at a sent one only for "dynamic" (its IQC counts the
         # sent samples' -eps^2 y^2 too); a tick without a sample has none
-        tau = ((common if common is not None else cp.Variable(nonneg=True)) if a else
-               common if (a is False and trigger == "dynamic") else None)
+        tau = None
+        if a or (a is False and trigger == "dynamic"):
+            tau = taus[0] if (trigger in SUMMED and taus) else new_tau()
         for rs in (verts if states[i].phase == 0 else [verts[-1]]):
             for rt in verts:
                 terms, ys = [], None
@@ -216,31 +230,33 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
                     ys = y * Dz[None, :]
                 blocks.append((i, a, rs, rt, ys, terms, tau))
 
-    def lmi(b, Pv, tau_v, d, backend):
-        i, a, _rs, _rt, ys, terms, _tau = b
-        Pi = Pv[i] - d * np.eye(dims[i])
+    def expand(b, d):
+        """Block ``b`` as ``C0 + sum c A' X_v A`` (``X_v`` the P's and tau's): ``(C0, [(v, A or None, c)])``."""
+        i, a, _rs, _rt, ys, terms, tau = b
+        size = dims[i] + (1 if a else 0)
+        C0 = -d * np.eye(size)
+        out = [(index[i], None if size == dims[i] else np.eye(dims[i], size), 1.0)]
         if a:
             # the e block carries the margin too, so the re-check's slack cannot enlarge the multiplier of e^2
             # beyond tau (which would break the sector / IQC step of the proof)
-            Pe = (cp.reshape(tau_v, (1, 1), order="F") if backend == "cvxpy" else np.array([[tau_v]])) - d
-            Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [dims[i], 1], backend) - tau_v * eps ** 2 * (ys.T @ ys)
-        elif b[6] is not None:                       # "dynamic", a sent sample: tau (0 - eps^2 y^2)
-            Pi = Pi - tau_v * eps ** 2 * (ys.T @ ys)
-        M = Pi
+            out.append((tau, np.eye(1, size, size - 1), 1.0))
+        if tau is not None:                          # tau (e^2 - eps^2 y^2); at a sent sample ("dynamic") e = 0
+            out.append((tau, ys, -eps ** 2))
         for p, j, As, Fs in terms:
-            M = M - p * (As.T @ Pv[j] @ As + Fs.T @ Fs)
-        return 0.5 * (M + M.T) if backend == "numpy" else M
+            C0 = C0 - p * (Fs.T @ Fs)
+            out.append((index[j], As, -p))
+        return 0.5 * (C0 + C0.T), out
 
-    def noise(i, outs, Pv, trace):
-        return sum(p * trace(Pv[j], Qs[j]) for (j, _k, p) in outs)
+    def evaluate(C0, out, X):
+        M = C0.copy()
+        for v, A, c in out:
+            M = M + c * (X[v] if A is None else A.T @ X[v] @ A)
+        return 0.5 * (M + M.T)
 
-    P = {i: cp.Variable((dims[i], dims[i]), symmetric=True) for i in used}
-    t = cp.Variable(N)
-    dp = cp.Parameter(nonneg=True)                   # the decrease asked for (a parameter: a retry re-solves)
-    cons = [P[i] >> dp * np.eye(dims[i]) for i in used]
-    cons += [t[states[i].phase] >= noise(i, outs, P, lambda A, B: cp.trace(A @ B)) for (i, _a), outs in actions.items()]
-    cons += [lmi(b, P, b[6], dp, "cvxpy") >> 0 for b in blocks]
-    prob = cp.Problem(cp.Minimize(cp.sum(t) / N), cons)
+    def noise_forms():
+        """Per action ``(phase, [(v, p Q)])``: ``t_phase >= sum p tr(P_s' Q_s')``."""
+        return [(states[i].phase, [(index[j], p * Qs[j]) for (j, _k, p) in outs]) for (i, _a), outs in actions.items()]
+
     trig = "periodic transmission" if sent_only else f"{COVERED[trigger]}, with epsilon {eps:g}"
     where = (f"{trig}, i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho "
              f"path in [{lo:g}, {hi:g}]")
@@ -248,16 +264,27 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     # 5-8.7e-6): the decrease asked for is then raised once, by RETRY_FACTOR, and solved again
     tried, secs = [], 0.0
     for delta in (float(margin), RETRY_FACTOR * float(margin)):
-        dp.value = delta
-        status, s_ = solve_jump_lmi(prob, solver, verbose, "triggered receiver certificate", where)
+        pr = LmiProblem([dims[i] for i in used] + [1] * len(taus), weights=[1.0 / N] * N)
+        for i in used:
+            pr.lower(index[i], delta)
+        for v in taus:
+            pr.lower(v, 0.0)
+        for q, form in noise_forms():
+            pr.bound_by_t(form, k=q)
+        expanded = [expand(b, delta) for b in blocks]
+        for C0, out in expanded:
+            pr.lmi(C0, out)
+        status, Xs, s_ = solve_lmi_problem(pr, backend, "triggered receiver certificate", where)
+        del pr
         secs += s_
-        Pv = {i: 0.5 * (P[i].value + P[i].value.T) for i in used}
+        X = [0.5 * (x + x.T) for x in Xs]
+        Pv = {i: X[index[i]] for i in used}
         margins, failures = recheck([LmiCheck(f"P{i}", Pv[i], "pos") for i in used])
-        for b in blocks:
-            tau_v = float(b[6].value) if b[6] is not None else 0.0
-            if tau_v < 0:
-                failures.append((f"tau of state {b[0]}", -tau_v))
-            M = lmi(b, Pv, tau_v, delta, "numpy")
+        for v in taus:
+            if X[v][0, 0] < 0:
+                failures.append((f"tau {v - len(used)}", -float(X[v][0, 0])))
+        for b, (C0, out) in zip(blocks, expanded):
+            M = evaluate(C0, out, X)
             # eigvalsh is backward stable: the true lambda_min is within c n eps |M| of the computed one
             ev = float(np.linalg.eigvalsh(M)[0]) - 16 * M.shape[0] * np.finfo(float).eps * float(np.linalg.norm(M, 2))
             name = (f"state {b[0]} {states[b[0]]}, {'not sent' if b[1] else 'sent' if b[1] is False else 'tick'}, "
@@ -270,8 +297,8 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
             break
     raise_on_failures(failures, f"triggered receiver certificate (margins tried {tried})")
     tq = np.zeros(N)
-    for (i, _a), outs in actions.items():
-        tq[states[i].phase] = max(tq[states[i].phase], noise(i, outs, Pv, lambda A, B: float(np.sum(A * B.T))))
+    for q, form in noise_forms():
+        tq[q] = max(tq[q], sum(float(np.sum(X[v] * W.T)) for v, W in form))
     ms = (cn * tq.sum() / N + lp.noise_int) / lp.T
     rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
     proven_margin = delta + min(v for k, v in margins.items() if k.startswith("state"))
