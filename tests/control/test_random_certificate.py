@@ -1,6 +1,6 @@
 """The receiver's mean-square certificate under i.i.d. uniform delays (``netsus.control.random_certificate``).
 
-* at a single effectiveness its optimum is the exact mean square of the Markov jump system (the dual of the
+* at a single effectiveness its optimum (both SDP assemblies) is the exact mean square of the Markov jump system (the dual of the
   stationary second-moment equation, ``random_delay.receiver_mean_squares``): from above and within the margin;
 * over a piece of effectiveness it bounds the exact mean square at every constant rho in the piece, and along a
   rho path that moves inside it (the exact path recursion of ``random_delay``);
@@ -26,11 +26,13 @@ def fast():
 
 
 def test_single_rho_bound_is_the_exact_mean_square(fast):
+    """Both assemblies of the SDP (straight for Clarabel, the default, and through cvxpy)."""
     ctrl, bp = fast
-    c = certify_receiver_random(ctrl, bp, "wk", rho_range=(1.0, 1.0))
     exact = receiver_mean_squares(ctrl, bp, 1.0, ("wk",))["ratio"]["wk"]
-    assert c.proven and c.info["delay_model"] == "iid_uniform"
-    assert exact <= c.ratio <= exact * (1 + 2e-4)
+    for backend in ("direct", "cvxpy"):
+        c = certify_receiver_random(ctrl, bp, "wk", rho_range=(1.0, 1.0), backend=backend)
+        assert c.proven and c.info["delay_model"] == "iid_uniform"
+        assert exact <= c.ratio <= exact * (1 + 2e-4)
 
 
 def test_piece_bound_covers_constant_and_moving_rho(fast):
@@ -49,5 +51,7 @@ def test_bad_input(fast):
         certify_receiver_random(ctrl, bp, rho_range=(1.0, 0.5))
     with pytest.raises(ValueError, match="margin"):
         certify_receiver_random(ctrl, bp, margin=0.5)
+    with pytest.raises(ValueError, match="backend = 'mosek'"):
+        certify_receiver_random(ctrl, bp, backend="mosek")
     with pytest.raises(ValueError, match="pieces"):
         certify_receiver_random_pieces(ctrl, bp, pieces=0)

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,70 +49,74 @@ __all__ = ["certify_receiver_random", "certify_receiver_random_pieces"]
 
 
 def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
-                            solver: str = "CLARABEL", verbose: bool = False) -> ReceiverCertificate:
+                            backend: str = "direct") -> ReceiverCertificate:
     """Prove the mean-square bound of the module docstring for ``ctrl`` on ``problem``.
 
     ``ctrl``: a stationary-gain :class:`netsus.control.timestamped.TimeStampedLQG`; ``problem`` its
     :class:`netsus.bound.BoundProblem` (tick model, delay interval); ``rho_range`` [dimensionless] the
     effectiveness interval; ``margin`` the decrease ``delta`` asked per tick (scaled coordinates, V in units
-    of the passive cost per tick; the re-check proves half of it). Returns a :class:`ReceiverCertificate`
+    of the passive cost per tick; the re-check proves half of it); ``backend`` "direct" (default, the SDP
+    assembled straight for Clarabel, :mod:`netsus.control._direct_sdp`) or "cvxpy" (the same SDP through
+    cvxpy). Returns a :class:`ReceiverCertificate`
     (``info["delay_model"] = "iid_uniform"``). Raises ``ValueError`` for bad input,
     :class:`netsus.design.errors.InfeasibleError` when no such ``P_s`` exists,
     :class:`netsus.design.errors.SolverError` for a solver failure and
     :class:`netsus.design.errors.RecheckError` when the point fails the numpy re-check.
     """
-    import cvxpy as cp
-
     from ..design._sdp import LmiCheck, raise_on_failures, recheck
+    from ._direct_sdp import LmiProblem
 
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
         raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
+    if backend not in ("direct", "cvxpy"):
+        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
     delta = float(margin)
     js = _setup_jump(ctrl, problem, output)
     states, dims, trans, scaled, Qs, weights = js.states, js.dims, js.trans, js.scaled, js.Qs, js.weights
     lp, cn, pas_ms = js.lp, js.cn, js.passive_ms
-    P = [cp.Variable((d, d), symmetric=True) for d in dims]
     out_of: dict = {}
     for t in trans:
         out_of.setdefault(t[0], []).append(t)
     verts = sorted({lo, hi})
-    blocks = []                                          # (state, rs, rt, [(p, j, As, Fs)])
+    blocks = []                                          # (state, rs, rt, (C0, [(j, As, -p)]))
     for i, outs in sorted(out_of.items()):
         rss = verts if states[i].phase == 0 else [verts[-1]]
         for rs in rss:
             for rt in verts:
-                blocks.append((i, rs, rt, [(p, j, *scaled(i, j, tr, rs, rt)) for (_i, j, p, tr) in outs]))
+                # P_i - delta I - sum p (A' P_j A + F' F) as C0 + sum c A' P_v A
+                C0, terms = -delta * np.eye(dims[i]), [(i, None, 1.0)]
+                for (_i, j, p, tr) in outs:
+                    As, Fs = scaled(i, j, tr, rs, rt)
+                    C0 = C0 - p * (Fs.T @ Fs)
+                    terms.append((j, As, -p))
+                blocks.append((i, rs, rt, (0.5 * (C0 + C0.T), terms)))
 
-    def lmi(b, Pv, backend):
-        i, _rs, _rt, terms = b
-        M = Pv[i] - delta * np.eye(dims[i])
-        for p, j, As, Fs in terms:
-            M = M - p * (As.T @ Pv[j] @ As + Fs.T @ Fs)
-        return 0.5 * (M + M.T) if backend == "numpy" else M
-
-    def objective(Pv, trace):
-        return sum(w * trace(Pv[j], Qs[(i, j)]) for (i, j), w in weights.items())
-
-    obj = objective(P, lambda A, B: cp.trace(A @ B))
-    cons = [P[i] >> delta * np.eye(d) for i, d in enumerate(dims)]
-    cons += [lmi(b, P, "cvxpy") >> 0 for b in blocks]
-    prob = cp.Problem(cp.Minimize(obj), cons)
+    form = [(j, w * Qs[(i, j)]) for (i, j), w in weights.items()]      # the objective sum w tr(P_j Q_ij)
+    pr = LmiProblem(list(dims))
+    for i in range(len(dims)):
+        pr.lower(i, delta)
+    pr.bound_by_t(form)
+    for b in blocks:
+        pr.lmi(*b[3])
     where = (f"i.i.d. uniform delays in [{problem.delay_min:g}, {problem.delay_max:g}] s (FIFO), every rho path in "
              f"[{lo:g}, {hi:g}]")
-    status, secs = solve_jump_lmi(prob, solver, verbose, "random-delay receiver certificate", where)
-    Pv = [0.5 * (x.value + x.value.T) for x in P]
+    status, Xs, secs = solve_lmi_problem(pr, backend, "random-delay receiver certificate", where)
+    del pr
+    Pv = [0.5 * (x + x.T) for x in Xs]
     margins, failures = recheck([LmiCheck(f"P{i}", Pv[i], "pos") for i in range(len(Pv))])
     for b in blocks:
-        ev = float(np.linalg.eigvalsh(lmi(b, Pv, "numpy"))[0])
+        C0, terms = b[3]
+        M = C0 + sum(c * (Pv[v] if A is None else A.T @ Pv[v] @ A) for v, A, c in terms)
+        ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
         name = f"state {b[0]} {states[b[0]]}, rho {b[1]:g}/{b[2]:g}"
         margins[name] = ev
         if ev < -0.5 * delta:
             failures.append((name, -ev))
     raise_on_failures(failures, "random-delay receiver certificate")
-    val = objective(Pv, lambda A, B: float(np.sum(A * B.T)))
+    val = sum(float(np.sum(Pv[j] * W.T)) for j, W in form)
     ms = (cn * val + lp.noise_int) / lp.T
     rms, pas = math.sqrt(ms), math.sqrt(pas_ms)
     claim = (f"for delays independent per packet and uniform on [{problem.delay_min:g}, {problem.delay_max:g}] s "
@@ -128,37 +131,11 @@ def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
                                      "fault": "any path in the interval (constant over each tick)"})
 
 
-def solve_jump_lmi(prob, solver: str, verbose: bool, what: str, where: str) -> tuple[str, float]:
-    """Solve a jump-system certificate's SDP ``prob``; ``(status, seconds)`` when it is optimal (or
-    ``optimal_inaccurate``: the numpy re-check that follows decides). A solver failure or any other status
-    is a :class:`netsus.design.errors.DesignError` naming ``what`` and ``where`` (what is then not proven)."""
-    import cvxpy as cp
-
-    from ..design.errors import InfeasibleError, SolverError
-
-    kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            prob.solve(solver=solver, verbose=verbose, **kw)
-    except cp.error.SolverError as err:
-        raise SolverError(f"{what}: the solver failed ({err}); nothing is proven for {where}") from err
-    secs = time.perf_counter() - t0
-    status = str(prob.status)
-    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        raise InfeasibleError(f"{what}: infeasible ({status}): no mean-square decrease with one quadratic form per "
-                              f"channel state for {where}; nothing is proven")
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        raise SolverError(f"{what}: solver status {status!r}; nothing is proven for {where}")
-    return status, secs
-
-
 def solve_lmi_problem(pr, backend: str, what: str, where: str) -> tuple[str, list, float]:
     """Solve a :class:`netsus.control._direct_sdp.LmiProblem` ``pr`` with Clarabel (``backend`` "direct" or
     "cvxpy"); ``(status, [X_v], seconds)`` when it is optimal (or ``optimal_inaccurate``: the numpy re-check that
     follows decides). Any other status is a :class:`netsus.design.errors.DesignError` naming ``what`` and
-    ``where``, as in :func:`solve_jump_lmi`."""
+    ``where`` (what is then not proven)."""
     from ..design.errors import InfeasibleError, SolverError
 
     status, Xs, _obj, secs = pr.solve(dict(CLARABEL_SETTINGS), backend)
