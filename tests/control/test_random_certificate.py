@@ -1,7 +1,8 @@
 """The receiver's mean-square certificate under i.i.d. uniform delays (``netsus.control.random_certificate``).
 
-* at a single effectiveness its optimum (both SDP assemblies) is the exact mean square of the Markov jump system (the dual of the
-  stationary second-moment equation, ``random_delay.receiver_mean_squares``): from above and within the margin;
+* at a single effectiveness its optimum (both SDP assemblies) is the exact mean square of the Markov jump
+  system (the dual of the stationary second-moment equation, ``random_delay.receiver_mean_squares``): from
+  above and within the margin;
 * over a piece of effectiveness it bounds the exact mean square at every constant rho in the piece, and along a
   rho path that moves inside it (the exact path recursion of ``random_delay``);
 * bad input is refused.

@@ -139,10 +139,10 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
     trigger's ``epsilon2`` is its square); ``rho_range`` the effectiveness interval; ``margin`` the decrease
     asked per tick (scaled coordinates; the re-check proves at least ``KEEP`` of it, ``info["margin_proven"]``;
     raised once by ``RETRY_FACTOR`` when the solver's point fails the re-check, ``info["margins_tried"]``);
-    ``sent_only``: only the action "send"
-    (periodic transmission, for comparison); ``backend``: "direct" (default, the SDP assembled straight for
-    Clarabel, :mod:`netsus.control._direct_sdp`) or "cvxpy" (the same SDP through cvxpy). Returns a :class:`ReceiverCertificate` (``info["delay_model"] =
-    "iid_uniform"``, ``info["trigger"]``). Raises ``ValueError`` for bad input and the
+    ``sent_only``: only the action "send" (periodic transmission, for comparison); ``backend``: "direct"
+    (default, the SDP assembled straight for Clarabel, :mod:`netsus.control._direct_sdp`) or "cvxpy" (the same
+    SDP through cvxpy). Returns a :class:`ReceiverCertificate` (``info["delay_model"] = "iid_uniform"``,
+    ``info["trigger"]``). Raises ``ValueError`` for bad input and the
     :class:`netsus.design.errors.DesignError` family when the solve or the numpy re-check fails.
     """
     from ..bound.ages import uniform_delay_cdf
