@@ -56,3 +56,53 @@ def test_bad_input(fast):
         certify_receiver_random(ctrl, bp, backend="mosek")
     with pytest.raises(ValueError, match="pieces"):
         certify_receiver_random_pieces(ctrl, bp, pieces=0)
+
+
+def _result(*pieces, trigger=None, proven=True, receiver="rx.json"):
+    """A result in the form certify_receiver_random_pieces returns: pieces (lo, hi, ratio)."""
+    return {"proven": proven, "output": "wk", "delay_model": "iid_uniform", "trigger": trigger, "receiver": receiver,
+            "passive_rms": 1.5, "rho_range": [pieces[0][0], pieces[-1][1]],
+            "pieces": [{"rho_range": [a, b], "ratio": q} for a, b, q in pieces]}
+
+
+def test_join_pieces_covers_takes_the_best_piece_and_finds_gaps():
+    from netsus.control.random_certificate import join_pieces
+
+    # adjacent pieces, edges that differ in the last bit, a wide piece above passive overlapping narrow ones
+    j = join_pieces([_result((0.2, 0.35000000000000003, 0.99), (0.35, 0.5, 0.98)), _result((0.2, 0.5, 1.002))])
+    assert j["proven"] and j["gaps"] == [] and j["ratio"] == 0.99 and j["worst"] == [0.2, 0.35]
+    assert j["never_worse_than_passive"] and j["rms_bound"] == pytest.approx(1.485)
+    # a wide piece alone where the narrow ones do not reach: its ratio counts there
+    j = join_pieces([_result((0.2, 0.3, 0.99)), _result((0.2, 0.5, 1.002))])
+    assert j["proven"] and j["ratio"] == 1.002 and j["worst"] == [0.3, 0.5] and not j["never_worse_than_passive"]
+    # gaps, merged into maximal intervals; a point piece covers only its point
+    j = join_pieces([_result((0.2, 0.3, 0.99)), _result((0.4, 0.5, 0.98)), _result((0.6, 0.6, 0.9))],
+                    rho_range=(0.2, 0.7))
+    assert j["gaps"] == [[0.3, 0.4], [0.5, 0.6], [0.6, 0.7]]
+    assert not j["proven"] and not j["never_worse_than_passive"] and "not covered" in j["claim"]
+    j = join_pieces([_result((0.2, 0.3, 0.99)), _result((0.5, 0.6, 0.9))], rho_range=(0.1, 0.6))
+    assert j["gaps"] == [[0.1, 0.2], [0.3, 0.5]]
+    # pieces of different proofs, unproven results, an empty range
+    with pytest.raises(ValueError, match="trigger"):
+        join_pieces([_result((0.2, 0.3, 0.99)), _result((0.3, 0.4, 0.98), trigger={"kind": "dynamic", "epsilon": 0.1})])
+    with pytest.raises(ValueError, match="receiver"):
+        join_pieces([_result((0.2, 0.3, 0.99)), _result((0.3, 0.4, 0.98), receiver="other.json")])
+    with pytest.raises(ValueError, match="not proven"):
+        join_pieces([_result((0.2, 0.3, 0.99), proven=False)])
+    with pytest.raises(ValueError, match="no piece"):
+        join_pieces([_result((0.2, 0.3, 0.99))], rho_range=(0.5, 0.6))
+
+
+def test_join_pieces_on_the_shipped_fast_receiver_proofs():
+    """The shipped fast-receiver pieces behind the dynamic trigger at the paper's eps^2 = 0.1 cover [0.2, 1]."""
+    import glob
+    import json
+
+    from netsus.control.random_certificate import join_pieces
+
+    files = [f for f in sorted(glob.glob("examples/bound/fast_receiver_trigger_certificate_eps2_0.1/rho_*.json"))
+             if "integral" not in f]
+    results = [json.load(open(f)) for f in files]
+    j = join_pieces(results, rho_range=(0.2, 1.0))
+    assert j["proven"] and j["never_worse_than_passive"]
+    assert j["ratio"] == max(p["ratio"] for r in results for p in r["pieces"] if p["rho_range"][1] > p["rho_range"][0])

@@ -45,7 +45,7 @@ import numpy as np
 from .receiver_certificate import (CLARABEL_SETTINGS, ReceiverCertificate, _Coordinates, _cost_unit, _piece_cores,
                                    _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_random", "certify_receiver_random_pieces"]
+__all__ = ["certify_receiver_random", "certify_receiver_random_pieces", "join_pieces", "JOIN_KEYS"]
 
 
 def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
@@ -281,3 +281,82 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
             "pieces": [{"rho_range": c.info["rho_range"], "ratio": c.ratio, "status": c.status,
                         "solve_s": c.solve_s, "min_margin": c.min_margin,
                         "margins_tried": c.info.get("margins_tried", [margin])} for c in certs]}
+
+
+#: the results' keys that must agree for their pieces to be joined (a piece proves its claim only for its
+#: receiver, output, delay law and trigger)
+JOIN_KEYS = ("output", "delay_model", "trigger", "receiver")
+
+
+def join_pieces(results, rho_range=None) -> dict:
+    """Join results of :func:`certify_receiver_random_pieces` (plain data, e.g. read back from their JSON files)
+    into one claim for every constant effectiveness in ``rho_range`` (default the union of their ranges).
+
+    Each constant rho is covered by every proven piece that contains it, so its bound is the smallest of those
+    pieces' ratios (overlapping pieces are allowed: a wide piece and its narrower parts); the joined ratio is the
+    largest of these over ``rho_range``. Every result must be proven and agree on :data:`JOIN_KEYS` and on the
+    passive RMS (``ValueError`` naming the key otherwise). Returns ``proven`` (every rho of the range covered),
+    ``gaps`` (the uncovered sub-intervals ``[a, b]`` of the range; their ends may be covered), ``ratio``, ``rms_bound``, ``passive_rms``,
+    ``never_worse_than_passive``, ``worst`` (where the largest bound is) and ``claim``; the agreeing keys are
+    copied. Edges closer than 1e-9 count as one (0.35 and 0.35000000000000003).
+    """
+    res = list(results)
+    if not res:
+        raise ValueError("results is empty: give at least one certify_receiver_random_pieces result")
+    first = res[0]
+    for n, r in enumerate(res):
+        if not r.get("proven"):
+            raise ValueError(f"result {n} ({r.get('rho_range')}) is not proven: only proven pieces can be joined")
+        for key in JOIN_KEYS + ("passive_rms",):
+            a, b = first.get(key), r.get(key)
+            same = (math.isclose(a, b, rel_tol=1e-9) if key == "passive_rms" and a is not None and b is not None
+                    else a == b)
+            if not same:
+                raise ValueError(f"result {n} has {key} = {b!r}, result 0 {a!r}: pieces of different proofs "
+                                 f"cannot be joined")
+    pieces = [(float(p["rho_range"][0]), float(p["rho_range"][1]), float(p["ratio"])) for r in res
+              for p in r["pieces"]]
+    lo, hi = ((min(p[0] for p in pieces), max(p[1] for p in pieces)) if rho_range is None else
+              (float(v) for v in rho_range))
+    if not (0.0 < lo <= hi):
+        raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
+    tol = 1e-9
+    edges = sorted({lo, hi} | {e for p in pieces for e in p[:2] if lo - tol < e < hi + tol})
+    pts = [edges[0]]
+    for e in edges[1:]:
+        if e - pts[-1] > tol:
+            pts.append(e)
+    pts[0], pts[-1] = lo, hi
+
+    def best(x):
+        inside = [q for a, b, q in pieces if a - tol <= x <= b + tol]
+        return min(inside) if inside else None
+
+    # every edge, and every open interval between two edges (its midpoint stands for it)
+    probes = [((x, x), best(x)) for x in pts] + [((a, b), best(0.5 * (a + b))) for a, b in zip(pts[:-1], pts[1:])]
+    # the uncovered probes, joined where they meet at an uncovered point (a covered edge between two uncovered
+    # intervals, e.g. a single-rho piece, keeps them apart)
+    open_pts = [iv[0] for iv, q in probes if q is None and iv[0] == iv[1]]
+    gaps = []
+    for a, b in sorted(iv for iv, q in probes if q is None):
+        meet = gaps and a <= gaps[-1][1] + tol
+        if meet and (a == b or gaps[-1][0] == gaps[-1][1] or any(abs(a - x) <= tol for x in open_pts)):
+            gaps[-1][1] = max(gaps[-1][1], b)
+        else:
+            gaps.append([a, b])
+    covered = [(iv, q) for iv, q in probes if q is not None]
+    if not covered:
+        raise ValueError(f"no piece lies in rho_range [{lo:g}, {hi:g}]")
+    worst_iv, ratio = max(covered, key=lambda c: (c[1], c[0][1] - c[0][0]))    # an interval before an edge
+    pas = float(first["passive_rms"])
+    proven = not gaps
+    where = f"every constant effectiveness in [{lo:g}, {hi:g}]"
+    claim = (f"{where}: the long-run RMS of {first.get('output')} is at most {ratio * pas:.6g} "
+             f"({ratio:.4f} x passive), joined from {len(pieces)} proven pieces ({first.get('delay_model')} delays, trigger "
+             f"{first.get('trigger')})" if proven else
+             f"not proven for {where}: not covered {gaps}; on the covered part at most {ratio:.4f} x passive")
+    out = {k: first.get(k) for k in JOIN_KEYS}
+    out.update({"proven": proven, "rho_range": [lo, hi], "gaps": gaps, "ratio": ratio, "rms_bound": ratio * pas,
+                "passive_rms": pas, "never_worse_than_passive": proven and ratio <= 1.0,
+                "worst": list(worst_iv), "pieces": len(pieces), "claim": claim})
+    return out
