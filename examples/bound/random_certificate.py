@@ -23,19 +23,6 @@ from netsus.control.trigger_certificate import TRIGGERS
 from netsus.design import DesignError
 from netsus.design.sound_receiver import load_receiver
 
-ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-ap.add_argument("problem")
-ap.add_argument("receiver")
-ap.add_argument("--pieces", type=int, default=16)
-ap.add_argument("--rho-min", type=float, default=None)
-ap.add_argument("--rho-max", type=float, default=None)
-ap.add_argument("--margin", type=float, default=1e-5)
-ap.add_argument("--jobs", type=int, default=1)
-ap.add_argument("--trigger", choices=TRIGGERS, default=None)
-ap.add_argument("--epsilon", type=float, default=None)
-ap.add_argument("--out", default=None)
-a = ap.parse_args()
-
 
 def _progress(c):
     r = c.info["rho_range"]
@@ -43,20 +30,37 @@ def _progress(c):
           flush=True)
 
 
-try:
-    bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
-    if a.epsilon is not None and a.trigger is None:
-        raise ValueError("--epsilon needs --trigger")
-    if a.trigger is not None and getattr(ctrl, "silence", None) is None:
-        raise ValueError(f"{a.receiver}: the receiver has no silence rule; --trigger proves a receiver that uses "
-                         f"unsent samples (design it with [sound] silence)")
-    trig = None if a.trigger is None else {"kind": a.trigger,
-                                           "epsilon": ctrl.silence if a.epsilon is None else a.epsilon}
-    out = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces,
-                                         margin=a.margin, jobs=a.jobs, trigger=trig, progress=_progress)
-except (ValueError, DesignError) as err:
-    sys.exit(f"random_certificate.py: {err}")
-out["receiver"] = a.receiver
-if a.out:
-    atomic_write_json(a.out, out, strict=True)
-print(json.dumps(out, indent=1))
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("problem")
+    ap.add_argument("receiver")
+    ap.add_argument("--pieces", type=int, default=16)
+    ap.add_argument("--rho-min", type=float, default=None)
+    ap.add_argument("--rho-max", type=float, default=None)
+    ap.add_argument("--margin", type=float, default=1e-5)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--trigger", choices=TRIGGERS, default=None)
+    ap.add_argument("--epsilon", type=float, default=None)
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args()
+    try:
+        bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
+        if a.epsilon is not None and a.trigger is None:
+            raise ValueError("--epsilon needs --trigger")
+        if a.trigger is not None and getattr(ctrl, "silence", None) is None:
+            raise ValueError(f"{a.receiver}: the receiver has no silence rule; --trigger proves a receiver that uses "
+                             f"unsent samples (design it with [sound] silence)")
+        trig = None if a.trigger is None else {"kind": a.trigger,
+                                               "epsilon": ctrl.silence if a.epsilon is None else a.epsilon}
+        out = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces,
+                                             margin=a.margin, jobs=a.jobs, trigger=trig, progress=_progress)
+    except (ValueError, DesignError) as err:
+        sys.exit(f"random_certificate.py: {err}")
+    out["receiver"] = a.receiver
+    if a.out:
+        atomic_write_json(a.out, out, strict=True)
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":  # spawned processes (--jobs) import this file
+    main()

@@ -106,3 +106,13 @@ def test_join_pieces_on_the_shipped_fast_receiver_proofs():
     j = join_pieces(results, rho_range=(0.2, 1.0))
     assert j["proven"] and j["never_worse_than_passive"]
     assert j["ratio"] == max(p["ratio"] for r in results for p in r["pieces"] if p["rho_range"][1] > p["rho_range"][0])
+
+
+def test_pieces_in_two_processes_are_the_pieces_in_one(short):
+    """``jobs = 2`` (a process pool, what ``[sound] proof_jobs`` sets) proves the same pieces as ``jobs = 1``."""
+    ctrl, bp = short
+    one = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range=(0.98, 1.0), pieces=2)
+    two = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range=(0.98, 1.0), pieces=2, jobs=2)
+    assert one["proven"] and two["proven"]
+    assert [p["rho_range"] for p in two["pieces"]] == [[0.98, 0.99], [0.99, 1.0]]
+    assert [p["ratio"] for p in two["pieces"]] == pytest.approx([p["ratio"] for p in one["pieces"]], rel=1e-9)

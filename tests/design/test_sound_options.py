@@ -36,6 +36,7 @@ def sky(c):
     ({"tune_rhos": [1.0, 1.2]}, "sound.tune_rhos .* values must lie in \\(0, 1\\]"),
     ({"tune_delay_step": 0}, "sound.tune_delay_step = 0 must be an integer >= 1"),
     ({"certify_order": -1}, "sound.certify_order = -1 must be an integer >= 0"),
+    ({"proof_jobs": 0}, "sound.proof_jobs = 0 must be an integer >= 1"),
     ({"gamma_rtol": 0.0}, "sound.gamma_rtol = 0 is not allowed: it must be > 0"),
     ({"tune_objective": "median"}, "sound.tune_objective = 'median' is not known"),
     ({"start": "no-such-file.json"}, "does not exist"),

@@ -229,9 +229,11 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     ``trigger = {"kind": "relative" | "integral" | "dynamic", "epsilon": eps}`` proves each piece behind that event
     trigger instead (:func:`netsus.control.trigger_certificate.certify_receiver_trigger`). ``jobs > 1``
     solves pieces in that many processes; ``progress(cert)``, if given, is called with each piece's
-    certificate as it is proven (in order). Returns plain data (``pieces``: per piece the range, ratio,
-    status, seconds); a piece that fails raises its ``DesignError``, naming the piece.
+    certificate as it is proven (in order); the processes are spawned, so a script that calls this with
+    ``jobs > 1`` needs an ``if __name__ == "__main__":`` guard. Returns plain data (``pieces``: per piece the
+    range, ratio, status, seconds); a piece that fails raises its ``DesignError``, naming the piece.
     """
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     from ..design.errors import DesignError
@@ -255,7 +257,10 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     t0 = time.perf_counter()
     certs = []
     try:
-        with ProcessPoolExecutor(max_workers=int(jobs)) if jobs > 1 else _Inline() as ex:
+        # spawned, not forked: after a large solve the parent holds Clarabel's worker threads, and a forked child
+        # then hangs (measured: the 2-5 ms test receiver, two pieces, a solve before the pool; session 23)
+        with (ProcessPoolExecutor(max_workers=int(jobs), mp_context=multiprocessing.get_context("spawn"))
+              if jobs > 1 else _Inline()) as ex:
             for c in ex.map(_piece, tasks):
                 certs.append(c)
                 if progress is not None:

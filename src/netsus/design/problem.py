@@ -316,8 +316,10 @@ class SoundOptions:
         the relative one too; "dynamic" covers all three, the dynamic trigger with any lam and theta, its epsilon counted as epsilon / sqrt(theta) when theta < 1). Absent
         (default): skipped; the triggers are then validated by simulation only
     trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; 3-6 min per
-        piece on the fast network; on the paper network one rho alone takes 10 min and a piece of width 0.05
-        did not finish in 30 min, so it is not practical there)
+        piece on the fast network; on the paper network at epsilon 0.1 15-45 min and 8.9 GB per piece of width
+        0.05, at epsilon 0.316 one rho alone 6 min and a piece of 0.05 did not finish in 30 min)
+    proof_jobs : processes for the piece proofs ``random_delay_pieces`` and ``trigger_proof_pieces`` (default 1;
+        each holds its own solve: 8.9 GB per paper-network trigger piece, so 2 fit in 23 GB)
     """
 
     route: str = "lqg"
@@ -347,12 +349,14 @@ class SoundOptions:
     path_proof: tuple[float, ...] = ()
     trigger_proof: str | None = None
     trigger_proof_pieces: int = 16
+    proof_jobs: int = 1
 
     def __post_init__(self) -> None:
         if self.route not in SOUND_ROUTES:
             raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
         for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1), ("tune_delay_step", 1),
-                         ("certify_order", 0), ("random_delay_pieces", 0), ("trigger_proof_pieces", 1)):
+                         ("certify_order", 0), ("random_delay_pieces", 0), ("trigger_proof_pieces", 1),
+                         ("proof_jobs", 1)):
             val = getattr(self, name)
             if isinstance(val, bool) or int(val) != val or val < lo:
                 raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")

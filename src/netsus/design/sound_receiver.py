@@ -236,12 +236,12 @@ def receiver_design(problem: DesignProblem):
     random_cert = None
     if opts.random_delay_pieces:
         random_cert = certify_receiver_random_pieces(periodic, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
-                                                     pieces=opts.random_delay_pieces)
+                                                     pieces=opts.random_delay_pieces, jobs=opts.proof_jobs)
     trigger_cert = None
     if opts.trigger_proof:
         # the receiver as built (with its silence rule), behind the trigger with epsilon = silence
         trigger_cert = certify_receiver_random_pieces(ctrl, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
-                                                      pieces=opts.trigger_proof_pieces,
+                                                      pieces=opts.trigger_proof_pieces, jobs=opts.proof_jobs,
                                                       trigger={"kind": opts.trigger_proof, "epsilon": opts.silence})
     path_cert = None
     if opts.path_proof:
