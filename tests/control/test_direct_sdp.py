@@ -6,7 +6,7 @@ import cvxpy as cp
 import pytest
 import numpy as np
 
-from netsus.control._direct_sdp import LmiProblem, _congruence, _svec, smat
+from netsus.control._direct_sdp import LmiProblem, _congruence, _svec, check_backend, evaluate, smat
 
 
 def test_svec_conventions():
@@ -20,6 +20,12 @@ def test_svec_conventions():
     assert np.isclose(_svec(X) @ _svec(Y), np.trace(X @ Y))          # the inner product is kept
     assert np.allclose(_svec(A.T @ X @ A), _congruence(A) @ _svec(X))
     assert np.allclose(_svec(np.array([[1.0, 2.0], [2.0, 3.0]])), [1.0, 2.0 * 2 ** 0.5, 3.0])  # Clarabel's order
+    C0 = rng.normal(size=(3, 3))
+    assert np.allclose(evaluate(C0, [(0, A, 2.0), (1, None, -1.0)], [X, X[:3, :3]]),      # the re-checks' matrix
+                       0.5 * (C0 + C0.T) + 2.0 * A.T @ X @ A - X[:3, :3])
+    assert check_backend("cvxpy") == "cvxpy"
+    with pytest.raises(ValueError, match="backend = 'mosek'"):
+        check_backend("mosek")
 
 
 def test_same_optimum_as_cvxpy():

@@ -22,9 +22,28 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["LmiProblem", "svec_index", "smat"]
+__all__ = ["LmiProblem", "BACKENDS", "check_backend", "evaluate", "svec_index", "smat"]
 
 _SQ2 = math.sqrt(2.0)
+
+#: how :meth:`LmiProblem.solve` hands the problem to Clarabel: straight (this module) or through cvxpy
+BACKENDS = ("direct", "cvxpy")
+
+
+def check_backend(backend: str) -> str:
+    """``backend`` if it is one of :data:`BACKENDS`, else a ``ValueError`` naming the allowed ones."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
+    return backend
+
+
+def evaluate(C0: np.ndarray, terms, X) -> np.ndarray:
+    """The matrix ``C0 + sum c A' X_v A`` of an LMI in :meth:`LmiProblem.lmi`'s form at the values ``X``
+    (indexable by ``v``), symmetrised: what the callers' numpy re-checks take the least eigenvalue of."""
+    M = np.array(C0, dtype=float, copy=True)
+    for v, A, c in terms:
+        M = M + c * (X[v] if A is None else A.T @ X[v] @ A)
+    return 0.5 * (M + M.T)
 
 
 def svec_index(n: int):
@@ -108,10 +127,8 @@ class LmiProblem:
         """Solve with Clarabel; ``(status, [X_v], objective, seconds)`` (the objective ``sum w_k t_k``). Status is
         cvxpy's word (``"optimal"``, ``"optimal_inaccurate"``, ``"infeasible"``, ...). ``backend = "cvxpy"``
         solves :meth:`to_cvxpy` instead (the same solver and settings; seconds include the canonicalisation)."""
-        if backend == "cvxpy":
+        if check_backend(backend) == "cvxpy":
             return self._solve_cvxpy(settings)
-        if backend != "direct":
-            raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
         import clarabel
         from scipy import sparse
 

@@ -64,15 +64,14 @@ def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     :class:`netsus.design.errors.RecheckError` when the point fails the numpy re-check.
     """
     from ..design._sdp import LmiCheck, raise_on_failures, recheck
-    from ._direct_sdp import LmiProblem
+    from ._direct_sdp import LmiProblem, check_backend, evaluate
 
     lo, hi = (float(v) for v in rho_range)
     if not (0.0 < lo <= hi):
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
         raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
-    if backend not in ("direct", "cvxpy"):
-        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
+    check_backend(backend)
     delta = float(margin)
     js = _setup_jump(ctrl, problem, output)
     states, dims, trans, scaled, Qs, weights = js.states, js.dims, js.trans, js.scaled, js.Qs, js.weights
@@ -108,9 +107,7 @@ def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     Pv = [0.5 * (x + x.T) for x in Xs]
     margins, failures = recheck([LmiCheck(f"P{i}", Pv[i], "pos") for i in range(len(Pv))])
     for b in blocks:
-        C0, terms = b[3]
-        M = C0 + sum(c * (Pv[v] if A is None else A.T @ Pv[v] @ A) for v, A, c in terms)
-        ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
+        ev = float(np.linalg.eigvalsh(evaluate(*b[3], Pv))[0])
         name = f"state {b[0]} {states[b[0]]}, rho {b[1]:g}/{b[2]:g}"
         margins[name] = ev
         if ev < -0.5 * delta:
@@ -301,9 +298,9 @@ def join_pieces(results, rho_range=None) -> dict:
     pieces' ratios (overlapping pieces are allowed: a wide piece and its narrower parts); the joined ratio is the
     largest of these over ``rho_range``. Every result must be proven and agree on :data:`JOIN_KEYS` and on the
     passive RMS (``ValueError`` naming the key otherwise). Returns ``proven`` (every rho of the range covered),
-    ``gaps`` (the uncovered sub-intervals ``[a, b]`` of the range; their ends may be covered), ``ratio``, ``rms_bound``, ``passive_rms``,
-    ``never_worse_than_passive``, ``worst`` (where the largest bound is) and ``claim``; the agreeing keys are
-    copied. Edges closer than 1e-9 count as one (0.35 and 0.35000000000000003).
+    ``gaps`` (the uncovered sub-intervals ``[a, b]`` of the range; their ends may be covered), ``ratio``,
+    ``rms_bound``, ``passive_rms``, ``never_worse_than_passive``, ``worst`` (where the largest bound is) and
+    ``claim``; the agreeing keys are copied. Edges closer than 1e-9 count as one (0.35 and 0.35000000000000003).
     """
     res = list(results)
     if not res:
@@ -357,8 +354,8 @@ def join_pieces(results, rho_range=None) -> dict:
     proven = not gaps
     where = f"every constant effectiveness in [{lo:g}, {hi:g}]"
     claim = (f"{where}: the long-run RMS of {first.get('output')} is at most {ratio * pas:.6g} "
-             f"({ratio:.4f} x passive), joined from {len(pieces)} proven pieces ({first.get('delay_model')} delays, trigger "
-             f"{first.get('trigger')})" if proven else
+             f"({ratio:.4f} x passive), joined from {len(pieces)} proven pieces ({first.get('delay_model')} delays, "
+             f"trigger {first.get('trigger')})" if proven else
              f"not proven for {where}: not covered {gaps}; on the covered part at most {ratio:.4f} x passive")
     out = {k: first.get(k) for k in JOIN_KEYS}
     out.update({"proven": proven, "rho_range": [lo, hi], "gaps": gaps, "ratio": ratio, "rms_bound": ratio * pas,

@@ -38,8 +38,8 @@ depend on rho, so its long-run law ``pi`` is the one of :mod:`netsus.control.ran
 
 Solving. One SDP over all knots, assembled directly in Clarabel's form (:mod:`netsus.control._direct_sdp`;
 through cvxpy the same SDP takes 16 % more memory and 12 % more time: ``bench/bench_direct_sdp.py``). It takes
-about 1.1 GB per cell on the fast network (6 chain states, 40 inequalities a cell). Solving overlapping windows of cells with the knots between
-them fixed was tried and fails: a knot kept from one window leaves Clarabel no interior in the next
+about 1.1 GB per cell on the fast network (6 chain states, 40 inequalities a cell). Solving overlapping windows
+of cells with the knots between them fixed was tried and fails: a knot kept from one window leaves Clarabel no interior in the next
 (``NumericalError``), scaled up or not. The inequalities of the knot-crossing boxes are not in the solve (with
 ``d`` small they differ from the cells' vertices by ``O(d)``); like every inequality they are proven by the
 numpy re-check of the solver's point, which is the proof: every ``P_s(rho_k) > 0`` and every vertex of every box
@@ -55,7 +55,7 @@ import time
 
 import numpy as np
 
-from ._direct_sdp import LmiProblem
+from ._direct_sdp import LmiProblem, check_backend, evaluate
 from .random_certificate import _setup_jump, solve_lmi_problem
 from .receiver_certificate import _piece_cores
 
@@ -94,8 +94,7 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
         raise ValueError(f"cells = {cells!r} must be an integer in [1, 400]")
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
         raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
-    if backend not in ("direct", "cvxpy"):
-        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
+    check_backend(backend)
     if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (rate > 0.0 and math.isfinite(rate)):
         raise ValueError(f"rate = {rate!r} 1/s (the largest |d rho/dt|) must be a positive number")
     js = _setup_jump(ctrl, problem, output)
@@ -160,12 +159,6 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
             out += [(k, j, As, -p * w) for k, w in weights_at(kp, rp)]
         return C0, out
 
-    def evaluate(C0, out, Pk):
-        M = C0.copy()
-        for k, j, As, c in out:
-            M = M + c * (Pk[k][j] if As is None else As.T @ Pk[k][j] @ As)
-        return 0.5 * (M + M.T)
-
     noise: dict = {}                              # state j -> sum over transitions into j of pi_i p Q_ij
     for (i, j), w in weights.items():
         noise[j] = noise.get(j, 0.0) + w * Qs[(i, j)]
@@ -179,19 +172,22 @@ def certify_receiver_random_rate(ctrl, problem, output: str = "wk", rho_range=(0
         for i in range(S):
             pr.lower(index[(k, i)], delta)
         pr.bound_by_t([(index[(k, j)], W) for j, W in noise.items()])
-    expanded = [expand(b) for b in blocks]
+    # every block as C0 + sum c A' X_v A over the problem's variables (v = index[(knot, state)])
+    expanded = [(0.5 * (C0 + C0.T), [(index[(k, j)], As, c) for k, j, As, c in out])
+                for C0, out in (expand(b) for b in blocks)]
     solved = 0
-    for b, (C0, out) in zip(blocks, expanded):
+    for b, lmi in zip(blocks, expanded):
         if b[7]:
             continue                              # the knot-crossing boxes: re-checked below, not solved
-        pr.lmi(0.5 * (C0 + C0.T), [(index[(k, j)], As, c) for k, j, As, c in out])
+        pr.lmi(*lmi)
         solved += 1
     status, Xs, secs = solve_lmi_problem(pr, backend, "rate-bounded receiver certificate", where)
-    Pk = [[0.5 * (Xs[index[(k, i)]] + Xs[index[(k, i)]].T) for i in range(S)] for k in range(K + 1)]
+    X = [0.5 * (x + x.T) for x in Xs]
+    Pk = [[X[index[(k, i)]] for i in range(S)] for k in range(K + 1)]
     margins, failures = recheck([LmiCheck(f"P{i}({knots[k]:g})", Pk[k][i], "pos")
                                  for k in range(K + 1) for i in range(S)])
-    for b, (C0, out) in zip(blocks, expanded):
-        ev = float(np.linalg.eigvalsh(evaluate(C0, out, Pk))[0])
+    for b, lmi in zip(blocks, expanded):
+        ev = float(np.linalg.eigvalsh(evaluate(*lmi, X))[0])
         name = (f"state {b[0]} {states[b[0]]}, rho {b[2]:g} -> {b[4]:g}"
                 + ("" if b[5] is None else f", rho_s {b[5]:g}") + (" (crossing)" if b[7] else ""))
         margins[name] = ev

@@ -90,7 +90,7 @@ import math
 
 import numpy as np
 
-from ._direct_sdp import LmiProblem
+from ._direct_sdp import LmiProblem, check_backend, evaluate
 from .random_certificate import solve_lmi_problem
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
@@ -162,8 +162,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         raise ValueError(f"epsilon = {epsilon!r} (the relative trigger's, dimensionless) must be in (0, 1)")
     if trigger not in TRIGGERS:
         raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
-    if backend not in ("direct", "cvxpy"):
-        raise ValueError(f"backend = {backend!r}: use 'direct' or 'cvxpy'")
+    check_backend(backend)
     if problem.sensor_noise_rms != 0:
         raise ValueError(f"sensor_noise_rms = {problem.sensor_noise_rms:g} m/s^2: this certificate is written for "
                          f"the bound's noise-free accelerometer (0)")
@@ -246,12 +245,6 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
             C0 = C0 - p * (Fs.T @ Fs)
             out.append((index[j], As, -p))
         return 0.5 * (C0 + C0.T), out
-
-    def evaluate(C0, out, X):
-        M = C0.copy()
-        for v, A, c in out:
-            M = M + c * (X[v] if A is None else A.T @ X[v] @ A)
-        return 0.5 * (M + M.T)
 
     def noise_forms():
         """Per action ``(phase, [(v, p Q)])``: ``t_phase >= sum p tr(P_s' Q_s')``."""
