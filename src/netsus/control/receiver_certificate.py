@@ -13,10 +13,18 @@ mode-dependent quadratic Lyapunov function (a guaranteed-cost LMI), for
   controller tick (the simulator's fault model: :func:`netsus.sim.node_loop.run_node_loop` holds
   rho per tick), taken independently at each tick;
 * with ``silence``: **every sequence of sent and unsent samples** of the relative trigger
-  (:class:`netsus.network.RelativeTrigger`, ``epsilon`` = the receiver's ``silence``): an unsent
+  (:class:`netsus.network.RelativeTrigger`, ``epsilon``, by default the receiver's ``silence``): an unsent
   sample reaches the filter as ``y_ref = y_l + e_l`` with ``e_l^2 <= eps^2 y_l^2``, handled by the
   S-procedure (Yakubovich 1971; Boyd et al., *LMIs in System and Control Theory*, 1994, sec. 2.6.3).
-  Without ``silence`` every sample is sent (periodic transmission).
+  With ``trigger = "integral"`` or ``"dynamic"`` the sector holds only summed, as in
+  :mod:`netsus.control.trigger_certificate` ("Three triggers", where the sums are derived): every run of
+  unsent samples of the paper's integral trigger keeps ``sum (e^2 - eps^2 y^2) <= 0`` on every prefix, the
+  dynamic trigger (``theta >= 1``) over every horizon with the sent samples (``e = 0``) counted. One
+  multiplier ``tau`` for the whole horizon then turns the summed sector into the sum of the per-tick
+  inequalities (an integral quadratic constraint with a multiplier constant in time, Megretski & Rantzer,
+  IEEE TAC 42(6), 1997): the same long-run bound, and a decrease only summed (the state square-summable
+  without noise), not per tick. Without ``silence``, or with ``epsilon = 0``, every sample is sent
+  (periodic transmission; the silence rule then never fires).
 
 Closed-loop state at tick ``n`` (before the sensor samples and the packets of that tick are
 processed), for a mode with ``m`` samples in flight, newest first::
@@ -38,15 +46,23 @@ tick). One tick maps ``xi_n`` to ``xi_(n+1) = A xi_n + [v_n; 0]`` (``v_n ~ N(0, 
 Certificate: matrices ``P_s > 0`` per mode (or per tick phase; or, ``lyapunov = "path"``, per transition:
 ``V`` then uses the matrix of the tick just taken, and each block below pairs a tick with each tick that
 can come before it, whose matrix plays ``P_s``), ``tau >= 0`` per unsent-sample
-transition and, for every transition ``s -> s'`` and every vertex of ``(rho at the sample, rho over
-the tick)``::
+transition (relative trigger; integral: one ``tau`` for all of them; dynamic: that one also at every
+sent-sample transition, whose ``e`` is 0) and, for every transition ``s -> s'`` and every vertex of
+``(rho at the sample, rho over the tick)``::
 
     Pi - tau eps^2 y'y - F'F - A' P_s' A  >=  0,     Pi = diag(P_s - delta I, tau - delta [e], gamma - delta [noise])
 
 i.e. ``V_s'(xi') - V_s(xi) <= -|F zeta|^2 - delta |xi|^2`` for every admissible ``e``. The matrix is
 concave in ``(A, F, y)`` (``P_s' >= 0``), and ``A``, ``F``, ``y`` are affine in each of the two rho's
 (multi-affine: the force may use the new sample, so ``rho over the tick x u`` holds both), so the
-smallest eigenvalue is concave along each rho and the box's vertices prove it on the whole box. Summed over time (the noise enters as ``tr(P_s' Qd)``)::
+smallest eigenvalue is concave along each rho and the box's vertices prove it on the whole box.
+That box admits a rho that switches every tick, and the sample's rho differing from the tick's; for a
+**constant** rho (``rho_model = "constant"``) both are one ``rho``, and the maps, bilinear in the two, are
+affine in ``(rho, sigma = rho^2)`` (:func:`tick_map_rho_sigma`). The arc ``sigma = rho^2`` over ``[lo, hi]``
+lies in the triangle of its ends and the crossing of its end tangents (:func:`constant_rho_vertices`), the
+matrix is concave in ``(rho, sigma)``, so the triangle's three vertices prove every constant rho in the
+piece. (Behind the dynamic trigger at epsilon 0.1 the fast receiver's box over [0.2, 0.21] gives 0.988 x
+passive and over [0.2, 0.225] 1.0073, against 0.984 at rho = 0.2 alone: the switching rho is what costs.) Summed over time (the noise enters as ``tr(P_s' Qd)``)::
 
     mean square of z  <=  ( sum_q t_q / N + gamma R / N ) / T + n_z / T,   t_q >= tr(P_s[x] Qd) for every mode of phase q
 
@@ -413,7 +429,8 @@ def _scales(lp: _Loop, mt, eps: float) -> np.ndarray:
 def _decay(blocks, Pv: dict, lp: _Loop) -> float:
     """The proven decay per tick without noise: the least ``lam`` with ``A' P_s' A <= lam P_s`` on the
     state columns of every block (a generalised eigenvalue per block). ``A`` is multi-affine in the two
-    rho's and the inequality convex in ``A``, so the box's vertices (the blocks) prove it on the box."""
+    rho's (affine in (rho, rho^2) for a constant rho) and the inequality convex in ``A``, so the vertices of the box
+    (or of the triangle) prove it there."""
     import scipy.linalg as sla
 
     lam = 0.0
@@ -480,6 +497,36 @@ def _cost_unit(lp: _Loop, problem, output: str) -> tuple[float, float]:
 
 #: how the Lyapunov matrices depend on the mode
 LYAPUNOV = ("phase", "mode", "path")
+
+#: what the effectiveness may do: any path in the interval, constant over each tick (the box of the two rho's
+#: of a tick), or stay at one constant value (the triangle of :func:`constant_rho_vertices`)
+RHO_MODELS = ("path", "constant")
+
+
+def constant_rho_vertices(lo: float, hi: float) -> list[tuple[float, float]]:
+    """The vertices ``(rho, sigma)`` of a triangle that holds the arc ``sigma = rho^2``, ``rho`` in ``[lo, hi]``:
+    the arc's ends and the crossing of its end tangents, ``((lo + hi) / 2, lo hi)`` (the arc is convex: it lies
+    below its chord and above both tangents). One vertex when ``lo == hi``."""
+    if lo == hi:
+        return [(lo, lo * lo)]
+    return [(lo, lo * lo), (hi, hi * hi), (0.5 * (lo + hi), lo * hi)]
+
+
+def tick_map_rho_sigma(lp: "_Loop", tr: "Transition", rho: float, sigma: float):
+    """:func:`tick_map` at a constant effectiveness written as ``(rho, sigma)``, ``sigma`` standing for ``rho^2``.
+
+    The map is affine in the rho at the sample ``r_s`` and in the rho over the tick ``r_t`` separately
+    (bilinear: ``M(r_s, r_t) = M00 + r_s (M10 - M00) + r_t (M01 - M00) + r_s r_t (M11 - M10 - M01 + M00)``), so
+    at ``r_s = r_t = rho`` it is affine in ``(rho, sigma = rho^2)``: this is that affine map, exact on the arc
+    and defined off it (at the triangle's third vertex)."""
+    m = {(a, b): tick_map(lp, tr, float(a), float(b)) for a in (0, 1) for b in (0, 1)}
+    out = []
+    for i in range(3):                                   # A, F, y
+        c00, c10, c01, c11 = (m[k][i] for k in ((0, 0), (1, 0), (0, 1), (1, 1)))
+        out.append(c00 + rho * (c10 - c00 + c01 - c00) + sigma * (c11 - c10 - c01 + c00))
+    u00, u10, u01, u11 = (m[k][4] for k in ((0, 0), (1, 0), (0, 1), (1, 1)))
+    u = u00 + rho * (u10 - u00 + u01 - u00) + sigma * (u11 - u10 - u01 + u00)
+    return out[0], out[1], out[2], m[(0, 0)][3], u
 #: Clarabel's settings for the certificate: the bound stops at 1e-7 relative (the re-check, not the
 #: solver's tolerance, is what proves the LMIs)
 CLARABEL_SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "tol_ktratio": 1e-6,
@@ -494,7 +541,8 @@ COORDINATES = ("estimate", "error")
 def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
                      lyapunov: str = "phase", solver: str = "CLARABEL", verbose: bool = False,
                      coordinates: str = "error", decay: float = 1.0,
-                     near: tuple | None = None) -> ReceiverCertificate:
+                     near: tuple | None = None, trigger: str = "relative",
+                     epsilon: float | None = None, rho_model: str = "path") -> ReceiverCertificate:
     """Prove the guaranteed mean square of ``output`` for ``ctrl`` on ``problem`` (module docstring).
 
     ``ctrl``: a :class:`netsus.control.timestamped.TimeStampedLQG` with ``gain = "stationary"``
@@ -515,7 +563,15 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     tick without noise, for :func:`slow_fault`; the bound then rises); ``near = (P_ref, mu)`` asks for
     ``P_ref / mu <= P_s <= mu P_ref`` for every mode (``P_ref``: another piece's
     ``lyapunov_matrices``, same loop and coordinates), so that neighbouring pieces' Lyapunov functions
-    differ by at most the factor ``mu``. Clarabel's
+    differ by at most the factor ``mu``; ``epsilon`` [dimensionless, in [0, 1)] the trigger's (default the
+    receiver's ``silence``; 0: periodic transmission, the silence rule never firing) and ``trigger`` which
+    sector the unsent samples keep (:data:`netsus.control.trigger_certificate.TRIGGERS`, module docstring,
+    "Three triggers"): ``"relative"`` (one ``tau`` per transition, a decrease per tick), ``"integral"`` (one
+    ``tau`` for every unsent-sample transition: the paper's integral trigger) or ``"dynamic"`` (the same
+    ``tau`` also at the sent samples, with ``e = 0``: the dynamic trigger); the last two need ``decay = 1``;
+    ``rho_model``: ``"path"`` (every rho path in ``rho_range`` constant over each tick: the box of the two rho's
+    of a tick) or ``"constant"`` (one constant rho in ``rho_range``: the triangle of :func:`constant_rho_vertices`,
+    far less conservative over a wide range, module docstring). Clarabel's
     ``optimal_inaccurate`` (its reduced tolerances) is accepted only through the re-check, and reported
     in ``status``. Raises
     :class:`netsus.design.errors.InfeasibleError` when the LMIs are infeasible or the loop diverges,
@@ -542,8 +598,27 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         if not (isinstance(near, tuple) and len(near) == 2 and isinstance(near[0], dict)
                 and isinstance(near[1], (int, float)) and near[1] >= 1.0):
             raise ValueError(f"near = {type(near).__name__}: use (lyapunov_matrices of another piece, mu >= 1)")
+    from .trigger_certificate import SUMMED, TRIGGERS
+
+    if trigger not in TRIGGERS:
+        raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
+    if epsilon is None:
+        eps = float(ctrl.silence) if ctrl.silence is not None else 0.0
+    else:
+        if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) or not (0.0 <= epsilon < 1.0):
+            raise ValueError(f"epsilon = {epsilon!r} (the trigger's, dimensionless) must be in [0, 1); 0: periodic "
+                             f"transmission")
+        if epsilon > 0 and (ctrl.silence is None or ctrl.K_silence is None):
+            raise ValueError("the receiver has no silence rule (silence = None): an unsent sample is never processed, "
+                             "which this certificate does not model; build it with silence set, or epsilon = 0")
+        eps = float(epsilon)
+    if rho_model not in RHO_MODELS:
+        raise ValueError(f"rho_model = {rho_model!r} is not allowed; use one of {RHO_MODELS}")
+    summed = eps > 0 and trigger in SUMMED
+    if summed and decay != 1.0:
+        raise ValueError(f"decay = {decay!r} needs trigger = 'relative': the {trigger} trigger's sector holds only "
+                         f"summed over the samples, which a decrease per tick does not sum to")
     lp = closed_loop(ctrl, problem, output)
-    eps = float(ctrl.silence) if ctrl.silence is not None else 0.0
     d_min, d_max = problem.delay_ticks(problem.delay_min), problem.delay_ticks(problem.delay_max)
     mt = automaton(lp.N, d_min, d_max, silence=eps > 0)
     modes, trans = mt
@@ -620,29 +695,36 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
             diag = [(tau if name == "e" else g) - delta for name in extra]
             Pe = cp.diag(cp.hstack(diag)) if backend == "cvxpy" else np.diag(diag)
             Pi = assemble({(0, 0): Pi, (1, 1): Pe}, [ds, ne], backend)
-        if tr.new:
+        if tau is not None:                             # an unsent sample, or (dynamic) a sent one
             Pi = Pi - tau * (eps ** 2) * (ys.T @ ys)
         return Pi - Fs.T @ Fs - As.T @ Pd @ As
 
     vertices_t = sorted({lo, hi})
+    tau_common = cp.Variable(nonneg=True) if summed else None
     for tr in trans:
         Ds, Dd = D(tr.src), D(tr.dst)
-        vs = vertices_t if tr.new is not None else [1.0]
-        tau = cp.Variable(nonneg=True) if tr.new else None
-        for rs in vs:
-            for rt in vertices_t:
-                A, F, y, extra, _u = tick_map(lp, tr, rs, rt)
-                if err:
-                    A, F, y = change(A, True), change(F, False), change(y, False)
-                ex = np.full(len(extra), sc[-1])
-                Dz = np.concatenate([Ds, ex])
-                As = (A * Dz[None, :]) / Dd[:, None]
-                Fs = F * Dz[None, :] / math.sqrt(cn)
-                ys = y * Dz[None, :]
-                for ks in src_keys(tr):
-                    blocks.append((tr, rs, rt, As, Fs, ys, extra, tau, ks, dst_key(tr)))
-                    M = block(blocks[-1], P[ks], P[dst_key(tr)], tau, gam, "cvxpy")
-                    lmis.append(0.5 * (M + M.T))
+        if not summed:
+            tau = cp.Variable(nonneg=True) if tr.new else None
+        else:                                           # one multiplier for the whole horizon
+            tau = tau_common if (tr.new or (trigger == "dynamic" and tr.new is False)) else None
+        if tr.new is None:                              # no sample: the map is affine in rho over the tick
+            points = [(1.0, rt, tick_map(lp, tr, 1.0, rt)) for rt in vertices_t]
+        elif rho_model == "path":                       # the box of (rho at the sample, rho over the tick)
+            points = [(rs, rt, tick_map(lp, tr, rs, rt)) for rs in vertices_t for rt in vertices_t]
+        else:                                           # (rho, sigma = rho^2) at the triangle's vertices
+            points = [(r, sg, tick_map_rho_sigma(lp, tr, r, sg)) for r, sg in constant_rho_vertices(lo, hi)]
+        for rs, rt, (A, F, y, extra, _u) in points:
+            if err:
+                A, F, y = change(A, True), change(F, False), change(y, False)
+            ex = np.full(len(extra), sc[-1])
+            Dz = np.concatenate([Ds, ex])
+            As = (A * Dz[None, :]) / Dd[:, None]
+            Fs = F * Dz[None, :] / math.sqrt(cn)
+            ys = y * Dz[None, :]
+            for ks in src_keys(tr):
+                blocks.append((tr, rs, rt, As, Fs, ys, extra, tau, ks, dst_key(tr)))
+                M = block(blocks[-1], P[ks], P[dst_key(tr)], tau, gam, "cvxpy")
+                lmis.append(0.5 * (M + M.T))
     for md in base:
         cons.append(P[md] >> delta * np.eye(lp.dim(mode_of(md))))
         if near is not None:
@@ -656,7 +738,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     obj = cp.sum(t) / lp.N + (gam * Rs / lp.N if gam is not None else 0.0)
     kw = dict(CLARABEL_SETTINGS) if solver.upper() == "CLARABEL" else {}
     where = (f"every FIFO delay pattern in [{d_min}, {d_max}] ticks, "
-             f"{'every relative-trigger sequence (eps ' + format(eps, 'g') + '), ' if eps > 0 else ''}"
+             f"{'every ' + trigger + '-trigger sequence (eps ' + format(eps, 'g') + '), ' if eps > 0 else ''}"
              f"rho in [{lo:g}, {hi:g}]")
 
     def solve(problem_):
@@ -678,9 +760,11 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         margins, failures = recheck([LmiCheck(f"P{k}", Pv[k], "pos") for k in keys])
         for bi, b in enumerate(blocks):
             tr, rs, rt, tau = b[0], b[1], b[2], b[7]
-            M = block(b, Pv[b[8]], Pv[b[9]], float(tau.value) if tau is not None else 0.0, gv, "numpy")
+            M = block(b, Pv[b[8]], Pv[b[9]], None if tau is None else float(tau.value), gv, "numpy")
             ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
-            name = f"tick {bi} ({tr.src} -> {tr.dst}, rho {rs:g}/{rt:g})"
+            what = (f"rho {rs:g}, rho^2 {rt:g}" if rho_model == "constant" and tr.new is not None
+                    else f"rho {rs:g}/{rt:g}")
+            name = f"tick {bi} ({tr.src} -> {tr.dst}, {what})"
             margins[name] = ev
             if ev < -0.5 * delta:
                 failures.append((name, -ev))
@@ -704,21 +788,43 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ms = cn * (tq.sum() / lp.N + gv * Rs / lp.N) / ctrl.T + lp.noise_int / ctrl.T
     pas = math.sqrt(pas_ms)
     rms = math.sqrt(ms)
-    trig = (f"the relative trigger with epsilon {eps:g} (unsent samples used as y_ref)" if eps > 0
-            else "periodic transmission")
+    trig_info = {"kind": trigger, "epsilon": eps} if eps > 0 else None
+    rho_words = (f"every rho path in [{lo:g}, {hi:g}] constant over each tick" if rho_model == "path"
+                 else f"every constant rho in [{lo:g}, {hi:g}]")
     claim = (f"for every FIFO delay pattern in [{problem.delay_min:g}, {problem.delay_max:g}] s "
-             f"({d_min}..{d_max} ticks of {ctrl.T:g} s), every rho path in [{lo:g}, {hi:g}] constant over "
-             f"each tick, and {trig}: exponentially stable, and the RMS of {output} is at most "
-             f"{rms:.6g} ({rms / pas:.4f} x passive)")
+             f"({d_min}..{d_max} ticks of {ctrl.T:g} s), {rho_words}, and {_trigger_words(trig_info)}: {_stability_words(trig_info)}, and the RMS of "
+             f"{output} is at most {rms:.6g} ({rms / pas:.4f} x passive)")
     return ReceiverCertificate(proven=True, output=output, ms_bound=ms, rms_bound=rms, passive_rms=pas,
                                ratio=rms / pas, claim=claim, modes=len(modes), transitions=len(trans),
                                lmis=len(blocks), min_margin=min(margins.values()), solve_s=secs,
                                status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi],
                                                     "lyapunov": lyapunov, "coordinates": coordinates,
-                                                    "silence": ctrl.silence, "decay_per_tick": lam_proven,
+                                                    "silence": ctrl.silence, "trigger": trig_info,
+                                                    "rho_model": rho_model,
+                                                    "decay_per_tick": lam_proven,
                                                     "noise_per_phase": tq.tolist(), "sensor_noise_term": gv * Rs,
                                                     "cost_unit": cn, "noise_int": lp.noise_int},
                                lyapunov_matrices={k: S(mode_of(k)).T @ Pv[k] @ S(mode_of(k)) for k in keys})
+
+
+def _trigger_words(trig: dict | None) -> str:
+    """The triggers a proof with ``info["trigger"] = trig`` covers, in words (``None``: periodic transmission)."""
+    from .trigger_certificate import COVERED
+
+    if trig is None:
+        return "periodic transmission"
+    return (f"every sequence of sent and unsent samples that {COVERED[trig['kind']]} with epsilon "
+            f"{trig['epsilon']:g} admit (unsent samples used as y_ref by the silence rule)")
+
+
+def _stability_words(trig: dict | None) -> str:
+    """What a proof's decrease gives: per tick (periodic, relative trigger) or only summed (integral, dynamic)."""
+    from .trigger_certificate import SUMMED
+
+    if trig is None or trig["kind"] not in SUMMED:
+        return "exponentially stable"
+    return ("stable (without noise the state is square-summable from the start, sum |xi|^2 <= V(xi_0) / margin, "
+            "so it tends to zero)")
 
 
 def slow_fault(certs, cores, overlap: float, T: float, rate: float | None = None) -> dict:
@@ -871,11 +977,12 @@ def _piece_cores(lo: float, hi: float, pieces: int) -> list[tuple[float, float]]
 
 def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), pieces: int = 4,
                             overlap: float = 0.0, rate: float | None = None, couple: float | None = None,
-                            decay=1.0, **kwargs) -> ReceiverCertificate:
+                            decay=1.0, margin=1e-5, **kwargs) -> ReceiverCertificate:
     """Prove a bound for every *constant* effectiveness in ``rho_range``, one LMI per piece.
 
     ``rho_range`` [dimensionless] is cut into ``pieces`` equal intervals ``[a_i, b_i]``, and
-    :func:`certify_receiver` (``kwargs``: ``margin``, ``lyapunov``, ``solver``, ``coordinates``) proves
+    :func:`certify_receiver` (``kwargs``: ``margin``, ``lyapunov``, ``solver``, ``coordinates``, ``trigger``,
+    ``epsilon``) proves
     each one with its own Lyapunov matrices. A constant rho lies in some piece, whose certificate
     covers every rho path in ``[a_i, b_i]`` (a constant one included): so every constant rho in the
     range, and every path that stays inside one piece, is exponentially stable for every FIFO delay
@@ -893,7 +1000,9 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     tick (a number, or several tried in order until one solves: Clarabel may fail at one and solve the
     next): both shorten the dwell time :func:`slow_fault` proves. Both only steer the solver: a piece
     whose coupled solve fails is solved uncoupled, and :func:`slow_fault` measures the decrease and the
-    ratios the pieces got.
+    ratios the pieces got. ``margin`` (the decrease asked per tick, :func:`certify_receiver`) may be a
+    sequence too, tried in order for a piece whose solve or re-check fails (a larger decrease leaves the
+    re-check more room for the solver's round-off, at a slightly higher bound; ``info["margin_asked"]``).
     """
     from ..design.errors import DesignError
 
@@ -906,9 +1015,12 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     if isinstance(overlap, bool) or not isinstance(overlap, (int, float)) or not (0.0 <= overlap <= 0.5 * (hi - lo) / pieces):
         raise ValueError(f"overlap = {overlap!r} (dimensionless rho) must be in [0, {0.5 * (hi - lo) / pieces:g}], "
                          f"at most half a piece")
-    if overlap > 0 and (pieces < 2 or ctrl.silence is not None):
+    if overlap > 0 and (pieces < 2 or (ctrl.silence is not None and kwargs.get("epsilon") != 0)):
         raise ValueError("overlap > 0 needs pieces >= 2 and periodic transmission (silence = None): the slow-fault "
                          "analysis has no decrease for the relative trigger")
+    if overlap > 0 and kwargs.get("rho_model", "path") != "path":
+        raise ValueError("overlap > 0 needs rho_model = 'path': the slow-fault analysis joins pieces whose proofs "
+                         "cover every rho path inside them")
     if couple is not None and not (isinstance(couple, (int, float)) and not isinstance(couple, bool) and couple >= 1.0):
         raise ValueError(f"couple = {couple!r} (the factor between neighbouring pieces' Lyapunov matrices) must be >= 1")
     if couple is not None and kwargs.get("lyapunov") == "path":
@@ -917,29 +1029,35 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
     decays = tuple(decay) if isinstance(decay, (tuple, list)) else (decay,)
     if not decays:
         raise ValueError("decay: give a number in (0, 1] or a non-empty sequence of them")
+    margins = tuple(margin) if isinstance(margin, (tuple, list)) else (margin,)
+    if not margins:
+        raise ValueError("margin: give a number in (0, 0.1) or a non-empty sequence of them")
     certs = []
     for a, b in cores:
         ra, rb = round(max(lo, a - overlap), 12), round(min(hi, b + overlap), 12)
         near = (certs[-1].lyapunov_matrices, float(couple)) if couple is not None and certs else None
-        attempts = [(d, nr) for d in decays for nr in ((near, None) if near is not None else (None,))]
-        for i, (d, nr) in enumerate(attempts):
+        attempts = [(mg, d, nr) for mg in margins for d in decays
+                    for nr in ((near, None) if near is not None else (None,))]
+        for i, (mg, d, nr) in enumerate(attempts):
             try:
-                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), near=nr, decay=d, **kwargs))
+                certs.append(certify_receiver(ctrl, problem, output, rho_range=(ra, rb), near=nr, decay=d,
+                                              margin=mg, **kwargs))
             except DesignError as err:
                 if i + 1 == len(attempts):
                     raise type(err)(f"piece rho in [{ra:g}, {rb:g}] of {pieces}: {err}") from err
                 continue
-            certs[-1].info.update(coupled=nr is not None, decay_asked=d)
+            certs[-1].info.update(coupled=nr is not None, decay_asked=d, margin_asked=mg)
             break
     worst = max(certs, key=lambda c: c.ratio)
     if pieces == 1:
         return worst
-    trig = ("the relative trigger with epsilon " f"{ctrl.silence:g} (unsent samples used as y_ref)"
-            if ctrl.silence is not None else "periodic transmission")
+    trig_info = worst.info.get("trigger")
+    paths = (f" (and every rho path inside one of {pieces} equal pieces)"
+             if worst.info.get("rho_model", "path") == "path" else "")
     claim = (f"for every FIFO delay pattern in [{problem.delay_min:g}, {problem.delay_max:g}] s, every "
-             f"constant rho in [{lo:g}, {hi:g}] (and every rho path inside one of {pieces} equal pieces), "
-             f"and {trig}: exponentially stable, and the RMS of {output} is at most {worst.rms_bound:.6g} "
-             f"({worst.ratio:.4f} x passive)")
+             f"constant rho in [{lo:g}, {hi:g}]{paths}, "
+             f"and {_trigger_words(trig_info)}: {_stability_words(trig_info)}, and the RMS of {output} is at "
+             f"most {worst.rms_bound:.6g} ({worst.ratio:.4f} x passive)")
     slow = slow_fault(certs, cores, float(overlap), ctrl.T, rate) if overlap > 0 else None
     if slow is not None and slow["proven"]:
         claim += f"; and {slow['claim']} (not the RMS bound: that is for one piece at a time)"
@@ -954,7 +1072,7 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
               "fault": "constant" if slow is None else "constant, or slow (slow_fault)",
               "pieces": [dict(rho_range=c.info["rho_range"], ratio=c.ratio, status=c.status, solve_s=c.solve_s,
                               decay_per_tick=c.info["decay_per_tick"], decay_asked=c.info["decay_asked"],
-                              coupled=c.info["coupled"])
+                              margin_asked=c.info["margin_asked"], coupled=c.info["coupled"])
                          for c in certs],
               **({"slow_fault": slow} if slow is not None else {})},
         pieces=certs)

@@ -44,9 +44,10 @@ pieces, with epsilon = ``silence``); without it the triggered loop is validated 
 ``[faults] vertices`` (the DOFC polytope of eq. 20) are not used: the proof covers the whole
 effectiveness interval. ``design(..., certify=False)`` does not skip the proof: it is the design.
 
-Scope, stated in the certificate: periodic transmission for every delay pattern (the relative-trigger
-automaton of ``certify_receiver`` does not solve for these receivers), event triggers for i.i.d. delays
-only and only with ``trigger_proof``; a constant unknown fault when ``rho_pieces > 1``
+Scope, stated in the certificate: periodic transmission for every delay pattern (behind a trigger
+``certify_receiver(..., trigger=...)`` proves these receivers at a constant rho, but its pieces of rho admit a
+rho switching every tick and go above passive beyond a width of about 0.01 at rho = 0.2: not run here),
+event triggers for i.i.d. delays only and only with ``trigger_proof``; a constant unknown fault when ``rho_pieces > 1``
 (``[faults] rate_max = 0`` is required then); no slow-fault (rate) claim (the dwell-time certificate
 of ``docs/bound.md`` section 11 proves rates far below the paper's rho(t) for these receivers, so it
 is left to ``examples/bound/receiver_certificate.py --overlap``).
@@ -323,12 +324,14 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                                             f"which never fires with every sample sent on the FIFO channel, so the "
                                             f"proof is of this receiver)")
                          + " and is validated for them by simulation only ([sound] trigger_proof proves them for "
-                           "i.i.d. delays).")
+                           "i.i.d. delays; examples/bound/pattern_certificate.py for every delay pattern at given "
+                           "rho).")
     else:
         kind = trc["trigger"]["kind"]
         triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} "
                          f"({COVERED[kind]}), "
-                         f"not for every delay pattern" + ("." if kind == "dynamic" else
+                         f"not for every delay pattern in this certificate (examples/bound/pattern_certificate.py "
+                         f"proves that at given rho)" + ("." if kind == "dynamic" else
                                                            "; the dynamic trigger is validated by simulation only "
                                                            "([sound] trigger_proof = \"dynamic\" proves it)."))
     not_proven = [

@@ -1,0 +1,73 @@
+"""Every-delay-pattern certificate of a designed receiver, with every sample sent or behind an event trigger
+(netsus.control.receiver_certificate).
+
+python examples/bound/pattern_certificate.py PROBLEM.toml RECEIVER.json [--pieces K] [--rho-min R] [--rho-max R]
+                                             [--lyapunov phase|mode|path] [--margin M[,M2..]] [--rho-model constant|path]
+                                             [--trigger relative|integral|dynamic] [--epsilon EPS] [--out FILE.json]
+
+PROBLEM.toml is the design problem of the receiver route (examples/sound/*_problem_receiver.toml),
+RECEIVER.json its certificate (netsus design --out). Proves, piece by piece, a bound on the Wk RMS for every
+FIFO delay pattern in the problem's delay interval and every constant rho in [R_min, R_max] (default the
+problem's; with --rho-model path every rho path inside each piece, constant over each controller tick), and
+compares it with passive. Without --trigger
+every sample is sent; with it, every sequence of sent and unsent samples the trigger admits with epsilon EPS
+(default the receiver's silence), the unsent ones used by the receiver's silence rule. Prints JSON; --out
+writes it.
+"""
+import argparse
+import json
+import sys
+
+from netsus._io import atomic_write_json
+from netsus.control.receiver_certificate import LYAPUNOV, RHO_MODELS, certify_receiver_pieces
+from netsus.control.trigger_certificate import TRIGGERS
+from netsus.design import DesignError
+from netsus.design.sound_receiver import load_receiver
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("problem")
+    ap.add_argument("receiver")
+    ap.add_argument("--pieces", type=int, default=1)
+    ap.add_argument("--rho-min", type=float, default=None)
+    ap.add_argument("--rho-max", type=float, default=None)
+    ap.add_argument("--lyapunov", choices=LYAPUNOV, default="mode")
+    ap.add_argument("--margin", default="1e-5,1e-4",
+                    help="the decrease asked per tick; comma-separated: tried in order until a piece solves and "
+                         "passes the re-check (default 1e-5,1e-4)")
+    ap.add_argument("--rho-model", choices=RHO_MODELS, default="constant",
+                    help="constant (default: every constant rho in each piece) or path (every rho path inside a piece, "
+                         "switching each tick)")
+    ap.add_argument("--trigger", choices=TRIGGERS, default=None)
+    ap.add_argument("--epsilon", type=float, default=None)
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args()
+    try:
+        margins = tuple(float(v) for v in a.margin.split(","))
+    except ValueError:
+        ap.error(f"--margin {a.margin!r}: a number in (0, 0.1) or a comma-separated list of them")
+    try:
+        bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
+        if a.epsilon is not None and a.trigger is None:
+            raise ValueError("--epsilon needs --trigger")
+        if a.trigger is not None and getattr(ctrl, "silence", None) is None:
+            raise ValueError(f"{a.receiver}: the receiver has no silence rule; --trigger proves a receiver that uses "
+                             f"unsent samples (design it with [sound] silence)")
+        trig = (dict(epsilon=0.0) if a.trigger is None else
+                dict(trigger=a.trigger, epsilon=ctrl.silence if a.epsilon is None else a.epsilon))
+        cert = certify_receiver_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, lyapunov=a.lyapunov,
+                                       margin=margins, rho_model=a.rho_model, **trig)
+        out = {"proven": True, "certificate": cert.to_dict()}
+    except DesignError as err:                      # infeasible, solver failure, failed re-check
+        out = {"proven": False, "error": str(err)}
+    except ValueError as err:                       # bad input: the library's message, without a traceback
+        sys.exit(f"pattern_certificate.py: {err}")
+    out["receiver"] = a.receiver
+    if a.out:
+        atomic_write_json(a.out, out, strict=True)
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
