@@ -46,7 +46,7 @@ effectiveness interval. ``design(..., certify=False)`` does not skip the proof: 
 
 Scope, stated in the certificate: periodic transmission for every delay pattern (behind a trigger
 ``certify_receiver(..., trigger=...)`` proves these receivers at a constant rho, but its pieces of rho admit a
-rho switching every tick and go above passive beyond a width of about 0.01 at rho = 0.2: not run here),
+rho switching every tick and are above passive already over [0.2, 0.225]: not run here),
 event triggers for i.i.d. delays only and only with ``trigger_proof``; a constant unknown fault when ``rho_pieces > 1``
 (``[faults] rate_max = 0`` is required then); no slow-fault (rate) claim (the dwell-time certificate
 of ``docs/bound.md`` section 11 proves rates far below the paper's rho(t) for these receivers, so it
