@@ -79,7 +79,11 @@ the exact mean square and Clarabel solves it. With a delay interval it is fragil
 grows without settling); in the error coordinates (default) it also solves the paper network's
 bound-own receiver at rho = 1, still fails for a filter at rho_f = 0.8 (rightly: that receiver is
 unstable at a constant 15 ms delay and rho = 1, :func:`netsus.control.timestamped.constant_delay_check`),
-and finds no decrease for rho switching in [0.2, 1]. The error says so. For a constant fault,
+and finds no decrease for rho switching in [0.2, 1]. The error says so. Behind the integral or the
+dynamic trigger, with one matrix per mode, it solves the shipped fast receiver at a constant rho
+(83-234 s) and on pieces of a constant rho 0.05 wide near rho = 1, 0.01 wide at rho = 0.2 (wider ones
+go far above passive: one Lyapunov function for the whole piece; ``docs/design-sound-receiver.md``,
+"A sixth proof"). For a constant fault,
 :func:`certify_receiver_pieces` proves the range piece by piece; Clarabel solves all eight pieces of
 [0.2, 1] for the robust receiver of ``docs/bound.md`` section 10 (``force_scale`` of
 :meth:`netsus.control.timestamped.TimeStampedLQG.from_bound`), which is stable at every constant delay.
