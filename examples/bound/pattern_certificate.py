@@ -22,7 +22,7 @@ from netsus._io import atomic_write_json
 from netsus.control.receiver_certificate import LYAPUNOV, RHO_MODELS, certify_receiver_pieces
 from netsus.control.trigger_certificate import TRIGGERS
 from netsus.design import DesignError
-from netsus.design.sound_receiver import load_receiver
+from netsus.design.sound_receiver import load_receiver, trigger_option
 
 
 def main():
@@ -49,13 +49,8 @@ def main():
         ap.error(f"--margin {a.margin!r}: a number in (0, 0.1) or a comma-separated list of them")
     try:
         bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
-        if a.epsilon is not None and a.trigger is None:
-            raise ValueError("--epsilon needs --trigger")
-        if a.trigger is not None and getattr(ctrl, "silence", None) is None:
-            raise ValueError(f"{a.receiver}: the receiver has no silence rule; --trigger proves a receiver that uses "
-                             f"unsent samples (design it with [sound] silence)")
-        trig = (dict(epsilon=0.0) if a.trigger is None else
-                dict(trigger=a.trigger, epsilon=ctrl.silence if a.epsilon is None else a.epsilon))
+        t = trigger_option(ctrl, a.receiver, a.trigger, a.epsilon)
+        trig = dict(epsilon=0.0) if t is None else dict(trigger=t["kind"], epsilon=t["epsilon"])
         cert = certify_receiver_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, lyapunov=a.lyapunov,
                                        margin=margins, rho_model=a.rho_model, **trig)
         out = {"proven": True, "certificate": cert.to_dict()}

@@ -21,7 +21,7 @@ from netsus._io import atomic_write_json
 from netsus.control.random_certificate import certify_receiver_random_pieces
 from netsus.control.trigger_certificate import TRIGGERS
 from netsus.design import DesignError
-from netsus.design.sound_receiver import load_receiver
+from netsus.design.sound_receiver import load_receiver, trigger_option
 
 
 def _progress(c):
@@ -45,13 +45,7 @@ def main():
     a = ap.parse_args()
     try:
         bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
-        if a.epsilon is not None and a.trigger is None:
-            raise ValueError("--epsilon needs --trigger")
-        if a.trigger is not None and getattr(ctrl, "silence", None) is None:
-            raise ValueError(f"{a.receiver}: the receiver has no silence rule; --trigger proves a receiver that uses "
-                             f"unsent samples (design it with [sound] silence)")
-        trig = None if a.trigger is None else {"kind": a.trigger,
-                                               "epsilon": ctrl.silence if a.epsilon is None else a.epsilon}
+        trig = trigger_option(ctrl, a.receiver, a.trigger, a.epsilon)
         out = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces,
                                              margin=a.margin, jobs=a.jobs, trigger=trig, progress=_progress)
     except (ValueError, DesignError) as err:

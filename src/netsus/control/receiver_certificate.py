@@ -523,14 +523,10 @@ def tick_map_rho_sigma(lp: "_Loop", tr: "Transition", rho: float, sigma: float):
     (bilinear: ``M(r_s, r_t) = M00 + r_s (M10 - M00) + r_t (M01 - M00) + r_s r_t (M11 - M10 - M01 + M00)``), so
     at ``r_s = r_t = rho`` it is affine in ``(rho, sigma = rho^2)``: this is that affine map, exact on the arc
     and defined off it (at the triangle's third vertex)."""
-    m = {(a, b): tick_map(lp, tr, float(a), float(b)) for a in (0, 1) for b in (0, 1)}
-    out = []
-    for i in range(3):                                   # A, F, y
-        c00, c10, c01, c11 = (m[k][i] for k in ((0, 0), (1, 0), (0, 1), (1, 1)))
-        out.append(c00 + rho * (c10 - c00 + c01 - c00) + sigma * (c11 - c10 - c01 + c00))
-    u00, u10, u01, u11 = (m[k][4] for k in ((0, 0), (1, 0), (0, 1), (1, 1)))
-    u = u00 + rho * (u10 - u00 + u01 - u00) + sigma * (u11 - u10 - u01 + u00)
-    return out[0], out[1], out[2], m[(0, 0)][3], u
+    m00, m10, m01, m11 = (tick_map(lp, tr, a, b) for a, b in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)))
+    A, F, y, u = (m00[i] + rho * (m10[i] + m01[i] - 2.0 * m00[i]) + sigma * (m11[i] - m10[i] - m01[i] + m00[i])
+                  for i in (0, 1, 2, 4))
+    return A, F, y, m00[3], u
 #: Clarabel's settings for the certificate: the bound stops at 1e-7 relative (the re-check, not the
 #: solver's tolerance, is what proves the LMIs)
 CLARABEL_SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "tol_ktratio": 1e-6,

@@ -95,6 +95,20 @@ def load_receiver(problem_path, receiver_path, rho_min: float | None = None, rho
     return bound_problem(p), ctrl, (lo, hi)
 
 
+def trigger_option(ctrl, receiver_path, trigger: str | None, epsilon: float | None) -> dict | None:
+    """The proof scripts' ``--trigger`` / ``--epsilon``: ``{"kind", "epsilon"}`` (epsilon default the receiver's
+    ``silence``) or None (every sample sent). Raises ``ValueError`` for ``--epsilon`` without ``--trigger`` and for
+    a trigger on a receiver without a silence rule."""
+    if epsilon is not None and trigger is None:
+        raise ValueError("--epsilon needs --trigger")
+    if trigger is None:
+        return None
+    if getattr(ctrl, "silence", None) is None:
+        raise ValueError(f"{receiver_path}: the receiver has no silence rule; --trigger proves a receiver that uses "
+                         f"unsent samples (design it with [sound] silence)")
+    return {"kind": trigger, "epsilon": ctrl.silence if epsilon is None else epsilon}
+
+
 def bound_problem(problem: DesignProblem, travel_budget: float | None = None, tyre_budget: float | None = None,
                   we_budget: float | None = None):
     """The :class:`netsus.bound.BoundProblem` of ``problem`` (module docstring, step 1).
