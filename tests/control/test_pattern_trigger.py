@@ -16,6 +16,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,9 +32,13 @@ EPS = 0.1
 
 @pytest.fixture(scope="module")
 def fast():
+    """The shipped fast receiver (designed for delays in [2, 10] ms), proven here for delays in [2, 5] ms: one
+    or two controller ticks of 2.5 ms, so the FIFO patterns still vary (a delay of 1 or 2 ticks, samples
+    overtaking none), at a seventh of the cost of the full range (about 13 s a proof instead of 85 s). The full
+    range is what ``examples/bound/pattern_certificate.py`` proves (docs/design-sound-receiver.md)."""
     ctrl = load_controller("examples/sound/fast_receiver_design.json")
     bp = bound_problem(load_problem("examples/sound/fast_problem_receiver.toml"))
-    return ctrl, bp
+    return ctrl, dataclasses.replace(bp, delay_max=0.005)
 
 
 @pytest.fixture(scope="module")
@@ -192,7 +197,5 @@ def test_bad_input(fast):
         rc.certify_receiver(ctrl, bp, rho_range=(1.0, 1.0), epsilon=1.5)
     with pytest.raises(ValueError, match="decay"):
         rc.certify_receiver(ctrl, bp, rho_range=(1.0, 1.0), epsilon=EPS, trigger="integral", decay=0.99)
-    import dataclasses
-
     with pytest.raises(ValueError, match="silence rule"):
         rc.certify_receiver(dataclasses.replace(ctrl, silence=None, K_silence=None), bp, epsilon=EPS)
