@@ -3,13 +3,16 @@
 
 python examples/bound/pattern_certificate.py PROBLEM.toml RECEIVER.json [--pieces K] [--rho-min R] [--rho-max R]
                                              [--lyapunov phase|mode|path] [--margin M[,M2..]] [--rho-model constant|path]
+                                             [--rho-lyapunov fixed|quadratic] [--rho-grid G]
                                              [--trigger relative|integral|dynamic] [--epsilon EPS] [--out FILE.json]
 
 PROBLEM.toml is the design problem of the receiver route (examples/sound/*_problem_receiver.toml),
 RECEIVER.json its certificate (netsus design --out). Proves, piece by piece, a bound on the Wk RMS for every
 FIFO delay pattern in the problem's delay interval and every constant rho in [R_min, R_max] (default the
 problem's; with --rho-model path every rho path inside each piece, constant over each controller tick), and
-compares it with passive. Without --trigger
+compares it with passive. --rho-lyapunov quadratic lets the Lyapunov matrices move with a constant rho
+(P0 + rho P1 + rho^2 P2, asked at G Chebyshev points of each piece, proven on all of it): wide pieces then cost
+little over a point. Without --trigger
 every sample is sent; with it, every sequence of sent and unsent samples the trigger admits with epsilon EPS
 (default the receiver's silence), the unsent ones used by the receiver's silence rule. Prints JSON; --out
 writes it.
@@ -19,7 +22,7 @@ import json
 import sys
 
 from netsus._io import atomic_write_json
-from netsus.control.receiver_certificate import LYAPUNOV, RHO_MODELS, certify_receiver_pieces
+from netsus.control.receiver_certificate import LYAPUNOV, RHO_LYAPUNOV, RHO_MODELS, certify_receiver_pieces
 from netsus.control.trigger_certificate import TRIGGERS
 from netsus.design import DesignError
 from netsus.design.sound_receiver import load_receiver, trigger_option
@@ -39,6 +42,10 @@ def main():
     ap.add_argument("--rho-model", choices=RHO_MODELS, default="constant",
                     help="constant (default: every constant rho in each piece) or path (every rho path inside a piece, "
                          "switching each tick)")
+    ap.add_argument("--rho-lyapunov", choices=RHO_LYAPUNOV, default="fixed",
+                    help="fixed (default: one set of Lyapunov matrices per piece) or quadratic (moving with a "
+                         "constant rho; --rho-model constant only)")
+    ap.add_argument("--rho-grid", type=int, default=5, help="values of rho the solver is asked at (quadratic)")
     ap.add_argument("--trigger", choices=TRIGGERS, default=None)
     ap.add_argument("--epsilon", type=float, default=None)
     ap.add_argument("--out", default=None)
@@ -52,7 +59,8 @@ def main():
         t = trigger_option(ctrl, a.receiver, a.trigger, a.epsilon)
         trig = dict(epsilon=0.0) if t is None else dict(trigger=t["kind"], epsilon=t["epsilon"])
         cert = certify_receiver_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, lyapunov=a.lyapunov,
-                                       margin=margins, rho_model=a.rho_model, **trig)
+                                       margin=margins, rho_model=a.rho_model, rho_lyapunov=a.rho_lyapunov,
+                                       rho_grid=a.rho_grid, **trig)
         out = {"proven": True, "certificate": cert.to_dict()}
     except DesignError as err:                      # infeasible, solver failure, failed re-check
         out = {"proven": False, "error": str(err)}

@@ -12,6 +12,9 @@
 * for a constant rho: the (rho, rho^2) map is the tick map on the arc, the triangle holds the arc, and the
   triangle's bound lies between the exact constant-delay mean squares at constant rho's of the piece (a
   periodic Lyapunov equation, ``constant_delay_check``) and the box's bound (every rho path);
+* with Lyapunov matrices moving with a constant rho (``rho_lyapunov = "quadratic"``): the piece's bound is above
+  the exact periodic mean squares at constant rho's inside it (sending every sample is admissible) and above
+  the brute-force switched loop behind the dynamic trigger at three rho's of the piece;
 * bad input is refused.
 """
 from __future__ import annotations
@@ -28,6 +31,7 @@ from netsus.design import load_problem
 from netsus.design.sound_receiver import bound_problem
 
 EPS = 0.1
+GRID = 5      # the values of rho the moving-Lyapunov solve is asked at
 
 
 @pytest.fixture(scope="module")
@@ -48,9 +52,9 @@ def proofs(fast):
             for kind in ("integral", "dynamic")}
 
 
-def run_switched(lp, d_min, d_max, decide, ticks=100_000, warmup=4_000, seed=0):
-    """Mean square of the cost output of the switched loop at rho = 1: random FIFO deliveries, the sent /
-    unsent choice and the error of each unsent sample from ``decide(l, y, state)`` -> ``(sent, e)``."""
+def run_switched(lp, d_min, d_max, decide, ticks=100_000, warmup=4_000, seed=0, rho=1.0):
+    """Mean square of the cost output of the switched loop at a constant ``rho``: random FIFO deliveries, the
+    sent / unsent choice and the error of each unsent sample from ``decide(l, y, state)`` -> ``(sent, e)``."""
     modes, trans = rc.automaton(lp.N, d_min, d_max, silence=True)
     by_src = rc.by_source(trans)
     rng = np.random.default_rng(seed)
@@ -61,14 +65,14 @@ def run_switched(lp, d_min, d_max, decide, ticks=100_000, warmup=4_000, seed=0):
         opts = by_src[mode]
         e = None
         if mode.phase == 0:
-            y_row = rc.tick_map(lp, opts[0], 1.0, 1.0)[2] if opts[0] not in maps else maps[opts[0]][2]
+            y_row = rc.tick_map(lp, opts[0], rho, rho)[2] if opts[0] not in maps else maps[opts[0]][2]
             y = float(y_row[0, :xi.size] @ xi)
             sent, e = decide(n // lp.N, y, state)
             unsent += not sent
             opts = [t for t in opts if t.new is (not sent)]
         tr = opts[rng.integers(len(opts))]
         if tr not in maps:
-            maps[tr] = rc.tick_map(lp, tr, 1.0, 1.0)
+            maps[tr] = rc.tick_map(lp, tr, rho, rho)
         A, F, _y, extra, _u = maps[tr]
         assert "noise" not in extra                      # the fast problem's accelerometer is noise-free
         z = np.concatenate([xi, [e]]) if "e" in extra else xi
@@ -199,3 +203,48 @@ def test_bad_input(fast):
         rc.certify_receiver(ctrl, bp, rho_range=(1.0, 1.0), epsilon=EPS, trigger="integral", decay=0.99)
     with pytest.raises(ValueError, match="silence rule"):
         rc.certify_receiver(dataclasses.replace(ctrl, silence=None, K_silence=None), bp, epsilon=EPS)
+
+
+@pytest.fixture(scope="module")
+def moving(fast):
+    """The piece rho in [0.2, 0.3] behind the dynamic trigger with Lyapunov matrices moving with rho
+    (``rho_lyapunov = "quadratic"``), at a constant delay of one tick (2-2.5 ms: the trigger's sequences still
+    vary; about 80 s, where [2, 5] ms takes 200 s)."""
+    ctrl, bp = fast
+    one = dataclasses.replace(bp, delay_max=0.0025)
+    return one, rc.certify_receiver(ctrl, one, rho_range=(0.2, 0.3), rho_model="constant", rho_lyapunov="quadratic",
+                                    rho_grid=GRID, lyapunov="mode", epsilon=EPS, trigger="dynamic")
+
+
+def test_moving_lyapunov_bound_is_above_the_exact_periodic_figures(fast, moving):
+    from netsus.control.timestamped import constant_delay_check
+
+    ctrl, _bp = fast
+    one, piece = moving
+    assert piece.proven and piece.info["rho_lyapunov"] == "quadratic" and len(piece.info["rho_grid"]) == GRID
+    assert "every constant rho in [0.2, 0.3]" in piece.claim and "dynamic trigger" in piece.claim
+    # sending every sample is one of the sequences the trigger admits: its exact mean square is below the bound
+    exact = [1.0 - r["wk_improvement_pct"] / 100.0 for r in constant_delay_check(ctrl, one, rhos=(0.2, 0.23, 0.3))]
+    assert max(exact) <= piece.ratio
+
+
+@pytest.mark.parametrize("rho", [0.2, 0.26, 0.3])
+def test_moving_lyapunov_bound_holds_in_the_switched_loop(fast, moving, rho):
+    ctrl, _bp = fast
+    one, piece = moving
+    lp = rc.closed_loop(ctrl, one)
+    d = one.delay_ticks(one.delay_max)
+    ms, unsent = run_switched(lp, d, d, dynamic_trigger, seed=3, rho=rho, ticks=60_000)
+    assert unsent > 0.05
+    assert ms <= piece.ms_bound
+
+
+def test_moving_lyapunov_bad_input(fast):
+    ctrl, bp = fast
+    with pytest.raises(ValueError, match="rho_lyapunov"):
+        rc.certify_receiver(ctrl, bp, rho_range=(0.2, 0.3), rho_lyapunov="affine")
+    with pytest.raises(ValueError, match="rho_model = 'constant'"):
+        rc.certify_receiver(ctrl, bp, rho_range=(0.2, 0.3), rho_lyapunov="quadratic", rho_model="path")
+    with pytest.raises(ValueError, match="rho_grid"):
+        rc.certify_receiver(ctrl, bp, rho_range=(0.2, 0.3), rho_lyapunov="quadratic", rho_model="constant",
+                            rho_grid=2)

@@ -62,7 +62,27 @@ affine in ``(rho, sigma = rho^2)`` (:func:`tick_map_rho_sigma`). The arc ``sigma
 lies in the triangle of its ends and the crossing of its end tangents (:func:`constant_rho_vertices`), the
 matrix is concave in ``(rho, sigma)``, so the triangle's three vertices prove every constant rho in the
 piece. (Behind the dynamic trigger at epsilon 0.1 the fast receiver's box over [0.2, 0.21] gives 0.988 x
-passive and over [0.2, 0.225] 1.0073, against 0.984 at rho = 0.2 alone: the switching rho is what costs.) Summed over time (the noise enters as ``tr(P_s' Qd)``)::
+passive and over [0.2, 0.225] 1.0073, against 0.984 at rho = 0.2 alone: the switching rho is what costs.)
+
+**A Lyapunov function moving with rho** (``rho_lyapunov = "quadratic"``, a constant rho only): one set of
+matrices for a whole piece is what makes wide pieces conservative (the fast receiver behind the dynamic trigger
+at epsilon 0.1: 0.984 at rho = 0.2, 1.166 over the piece [0.2, 0.25]). For a rho that does not move, ``V`` may
+depend on it: ``P_s(rho) = P0 + rho P1 + rho^2 P2``. The tick maps at a constant rho are quadratic in it (bilinear
+in the two rho's), so every block is a symmetric matrix polynomial of degree 6 in rho, linear in the unknowns at
+each fixed rho. The solver is given the blocks at ``rho_grid`` Chebyshev points of the piece (the ends
+included); the proof is the re-check on the whole piece: each block (plus ``delta/2 I``) and each ``P_s(rho)`` is
+fitted from its values at Chebyshev nodes (degree 6 and 2, checked at one more point) and shown positive
+definite for every rho of the piece, positive at one point and singular nowhere, the singular points being the
+real eigenvalues of its companion pencil (:mod:`netsus.control.matrix_polynomial`); the noise term takes the
+exact maximum of the quadratic ``tr(P_s(rho) Qd)``. A point that fails between the grid's points is an error
+(``RecheckError``, naming the rho), never a claim; a finer ``rho_grid`` asks the solver there. Each rho of the
+piece then has its own quadratic Lyapunov function, and the bound is the largest over the piece. The slack
+form that keeps such an LMI affine in rho (de Oliveira, Bernussou & Geromel, Systems & Control Letters 37(4),
+1999: a matrix ``G`` per destination, ``[[X, A' G'], [G A, G + G' - P_s'(rho)]]``, concave in ``(rho, rho^2)``, so
+the triangle's vertices would prove it) doubles every block: on the 1-2 tick case here (26-27 states, 45 blocks
+of 55 x 55) one Clarabel iteration took over a minute at 7.0 GB, where the grid's blocks keep their size.
+
+Summed over time (the noise enters as ``tr(P_s' Qd)``)::
 
     mean square of z  <=  ( sum_q t_q / N + gamma R / N ) / T + n_z / T,   t_q >= tr(P_s[x] Qd) for every mode of phase q
 
@@ -103,6 +123,9 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from . import matrix_polynomial as mpoly
+from .matrix_polynomial import chebyshev_nodes
 
 __all__ = ["Mode", "Transition", "ReceiverCertificate", "automaton", "closed_loop", "certify_receiver",
            "certify_receiver_pieces", "slow_fault", "path_bound",
@@ -506,6 +529,10 @@ LYAPUNOV = ("phase", "mode", "path")
 #: of a tick), or stay at one constant value (the triangle of :func:`constant_rho_vertices`)
 RHO_MODELS = ("path", "constant")
 
+#: how the Lyapunov matrices may depend on a constant rho: not at all, or quadratically (``rho_model = "constant"``
+#: only; module docstring, "A Lyapunov function moving with rho")
+RHO_LYAPUNOV = ("fixed", "quadratic")
+
 
 def constant_rho_vertices(lo: float, hi: float) -> list[tuple[float, float]]:
     """The vertices ``(rho, sigma)`` of a triangle that holds the arc ``sigma = rho^2``, ``rho`` in ``[lo, hi]``:
@@ -542,7 +569,8 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                      lyapunov: str = "phase", solver: str = "CLARABEL", verbose: bool = False,
                      coordinates: str = "error", decay: float = 1.0,
                      near: tuple | None = None, trigger: str = "relative",
-                     epsilon: float | None = None, rho_model: str = "path") -> ReceiverCertificate:
+                     epsilon: float | None = None, rho_model: str = "path",
+                     rho_lyapunov: str = "fixed", rho_grid: int = 5, rho_refine: int = 2) -> ReceiverCertificate:
     """Prove the guaranteed mean square of ``output`` for ``ctrl`` on ``problem`` (module docstring).
 
     ``ctrl``: a :class:`netsus.control.timestamped.TimeStampedLQG` with ``gain = "stationary"``
@@ -571,7 +599,14 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ``tau`` also at the sent samples, with ``e = 0``: the dynamic trigger); the last two need ``decay = 1``;
     ``rho_model``: ``"path"`` (every rho path in ``rho_range`` constant over each tick: the box of the two rho's
     of a tick) or ``"constant"`` (one constant rho in ``rho_range``: the triangle of :func:`constant_rho_vertices`,
-    far less conservative over a wide range, module docstring). Clarabel's
+    far less conservative over a wide range, module docstring); ``rho_lyapunov``: ``"fixed"`` (one set of
+    Lyapunov matrices for the whole ``rho_range``) or ``"quadratic"`` (``P(rho) = P0 + rho P1 + rho^2 P2``, for
+    ``rho_model = "constant"``, not with ``near``; module docstring, "A Lyapunov function moving with rho"), asked
+    at ``rho_grid`` (an integer in [3, 33]) Chebyshev points of ``rho_range`` and proven on all of it by the
+    re-check; where that fails between the points, the re-check's worst rho's (at most three) are added and the
+    LMIs solved again, up to ``rho_refine`` (an integer in [0, 5]) times (``info["rho_grid"]``, the points used,
+    and ``info["rho_refine_rounds"]``); then ``lyapunov_matrices`` are ``P`` at the middle of the range and
+    ``info["decay_per_tick"]`` is None. Clarabel's
     ``optimal_inaccurate`` (its reduced tolerances) is accepted only through the re-check, and reported
     in ``status``. Raises
     :class:`netsus.design.errors.InfeasibleError` when the LMIs are infeasible or the loop diverges,
@@ -598,22 +633,25 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         if not (isinstance(near, tuple) and len(near) == 2 and isinstance(near[0], dict)
                 and isinstance(near[1], (int, float)) and near[1] >= 1.0):
             raise ValueError(f"near = {type(near).__name__}: use (lyapunov_matrices of another piece, mu >= 1)")
-    from .trigger_certificate import SUMMED, TRIGGERS
+    from .trigger_certificate import SUMMED, TRIGGERS, trigger_epsilon
 
     if trigger not in TRIGGERS:
         raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
-    if epsilon is None:
-        eps = float(ctrl.silence) if ctrl.silence is not None else 0.0
-    else:
-        if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) or not (0.0 <= epsilon < 1.0):
-            raise ValueError(f"epsilon = {epsilon!r} (the trigger's, dimensionless) must be in [0, 1); 0: periodic "
-                             f"transmission")
-        if epsilon > 0 and (ctrl.silence is None or ctrl.K_silence is None):
-            raise ValueError("the receiver has no silence rule (silence = None): an unsent sample is never processed, "
-                             "which this certificate does not model; build it with silence set, or epsilon = 0")
-        eps = float(epsilon)
+    eps = trigger_epsilon(ctrl, epsilon, periodic=True)
     if rho_model not in RHO_MODELS:
         raise ValueError(f"rho_model = {rho_model!r} is not allowed; use one of {RHO_MODELS}")
+    if rho_lyapunov not in RHO_LYAPUNOV:
+        raise ValueError(f"rho_lyapunov = {rho_lyapunov!r} is not allowed; use one of {RHO_LYAPUNOV}")
+    moving = rho_lyapunov == "quadratic" and lo < hi
+    if rho_lyapunov == "quadratic" and (rho_model != "constant" or near is not None):
+        raise ValueError("rho_lyapunov = 'quadratic' needs rho_model = 'constant' (a Lyapunov function that moves "
+                         "with rho proves a rho that does not move) and near = None")
+    if isinstance(rho_grid, bool) or not isinstance(rho_grid, (int, np.integer)) or not (3 <= rho_grid <= 33):
+        raise ValueError(f"rho_grid = {rho_grid!r} (the values of rho the LMIs are asked at) must be an integer "
+                         f"in [3, 33]")
+    if isinstance(rho_refine, bool) or not isinstance(rho_refine, (int, np.integer)) or not (0 <= rho_refine <= 5):
+        raise ValueError(f"rho_refine = {rho_refine!r} (re-solves with the re-check's worst rho's added) must be an "
+                         f"integer in [0, 5]")
     summed = eps > 0 and trigger in SUMMED
     if summed and decay != 1.0:
         raise ValueError(f"decay = {decay!r} needs trigger = 'relative': the {trigger} trigger's sector holds only "
@@ -659,19 +697,40 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     def dst_key(tr):
         return tr if path else tr.dst
 
+    def family(symmetric=True):
+        """One matrix variable per key (a mode's leading block of its phase's for ``lyapunov = "phase"``)."""
+        if path:
+            return {k: cp.Variable((lp.dim(mode_of(k)), lp.dim(mode_of(k))), symmetric=symmetric) for k in keys}
+        if lyapunov == "mode":
+            return {md: cp.Variable((lp.dim(md), lp.dim(md)), symmetric=symmetric) for md in modes}
+        big = {}
+        for md in modes:
+            big[md.phase] = max(big.get(md.phase, 0), lp.dim(md))
+        Pq = {q: cp.Variable((d, d), symmetric=symmetric) for q, d in big.items()}
+        return {md: Pq[md.phase][:lp.dim(md), :lp.dim(md)] for md in modes}
+
     if path:
-        P = {k: cp.Variable((lp.dim(mode_of(k)), lp.dim(mode_of(k))), symmetric=True) for k in keys}
         base = keys
     elif lyapunov == "mode":
-        P = {md: cp.Variable((lp.dim(md), lp.dim(md)), symmetric=True) for md in modes}
         base = list(modes)
     else:
         big = {}
         for md in modes:
             big[md.phase] = max(big.get(md.phase, 0), lp.dim(md))
-        Pq = {q: cp.Variable((d, d), symmetric=True) for q, d in big.items()}
-        P = {md: Pq[md.phase][:lp.dim(md), :lp.dim(md)] for md in modes}
         base = [max((md for md in modes if md.phase == q), key=lp.dim) for q in sorted(big)]
+    # V at a constant rho: P0 + rho P1 + rho^2 P2 ("quadratic", asked on a grid of rho), or P0 alone
+    P = family()
+    P1, P2 = (family(), family()) if moving else (None, None)
+
+    def P_at(k, r, value=False):
+        if not moving:
+            return P[k].value if value else P[k]
+        if value:
+            return P[k].value + r * P1[k].value + r * r * P2[k].value
+        return P[k] + r * P1[k] + (r * r) * P2[k]
+
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    grid = [mid + half * float(x) for x in chebyshev_nodes(rho_grid)] if moving else [None]
     t = cp.Variable(lp.N)
     gam = cp.Variable(nonneg=True) if lp.R > 0 else None
     cons, blocks, lmis = [], [], []
@@ -680,8 +739,8 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     Qs = {}                                             # the plant noise in each mode's scaled coordinates
     for md in modes:
         Qs[md] = co.plant_noise(lp.Qd, md.m)
-    for k in keys:                                      # the noise enters V in the mode after the tick
-        md = mode_of(k)
+    for k in ([] if moving else keys):                  # the noise enters V in the mode after the tick
+        md = mode_of(k)                                 # (moving: on the grid, add_rhos; its maximum re-checked)
         cons.append(t[md.phase] >= cp.trace(P[k][:2 * n, :2 * n] @ Qs[md]))
 
     def block(b, Ps, Pd, tau, g, backend):
@@ -699,33 +758,56 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
             Pi = Pi - tau * (eps ** 2) * (ys.T @ ys)
         return Pi - Fs.T @ Fs - As.T @ Pd @ As
 
+    def scaled(tr, A, F, y, extra):
+        """The tick map in the LMIs' (scaled, possibly error) coordinates."""
+        if err:
+            A, F, y = change(A, True), change(F, False), change(y, False)
+        Dz = np.concatenate([D(tr.src), np.full(len(extra), sc[-1])])
+        return (A * Dz[None, :]) / D(tr.dst)[:, None], F * Dz[None, :] / math.sqrt(cn), y * Dz[None, :]
+
     vertices_t = sorted({lo, hi})
     tau_common = cp.Variable(nonneg=True) if summed else None
+    tau_of = {}
     for tr in trans:
-        Ds, Dd = D(tr.src), D(tr.dst)
         if not summed:
-            tau = cp.Variable(nonneg=True) if tr.new else None
+            tau_of[tr] = cp.Variable(nonneg=True) if tr.new else None
         else:                                           # one multiplier for the whole horizon
-            tau = tau_common if (tr.new or (trigger == "dynamic" and tr.new is False)) else None
-        if tr.new is None:                              # no sample: the map is affine in rho over the tick
+            tau_of[tr] = tau_common if (tr.new or (trigger == "dynamic" and tr.new is False)) else None
+
+    def add_rhos(rhos):
+        """The LMIs of a moving V at more values of rho (the grid, then the re-check's worst points)."""
+        for tr in trans:
+            for r in rhos:
+                A, F, y, extra, _u = tick_map(lp, tr, r, r)
+                As, Fs, ys = scaled(tr, A, F, y, extra)
+                for ks in src_keys(tr):
+                    blocks.append((tr, r, r, As, Fs, ys, extra, tau_of[tr], ks, dst_key(tr)))
+                    M = block(blocks[-1], P_at(ks, r), P_at(dst_key(tr), r), tau_of[tr], gam, "cvxpy")
+                    lmis.append(0.5 * (M + M.T))
+        for r in rhos:
+            for md in base:
+                cons.append(P_at(md, r) >> delta * np.eye(lp.dim(mode_of(md))))
+            for k in keys:
+                cons.append(t[mode_of(k).phase] >= cp.trace(P_at(k, r)[:2 * n, :2 * n] @ Qs[mode_of(k)]))
+
+    if moving:
+        add_rhos(grid)
+    for tr in ([] if moving else trans):
+        tau = tau_of[tr]
+        if tr.new is None:                            # no sample: the map is affine in rho over the tick
             points = [(1.0, rt, tick_map(lp, tr, 1.0, rt)) for rt in vertices_t]
         elif rho_model == "path":                       # the box of (rho at the sample, rho over the tick)
             points = [(rs, rt, tick_map(lp, tr, rs, rt)) for rs in vertices_t for rt in vertices_t]
         else:                                           # (rho, sigma = rho^2) at the triangle's vertices
             points = [(r, sg, tick_map_rho_sigma(lp, tr, r, sg)) for r, sg in constant_rho_vertices(lo, hi)]
         for rs, rt, (A, F, y, extra, _u) in points:
-            if err:
-                A, F, y = change(A, True), change(F, False), change(y, False)
-            ex = np.full(len(extra), sc[-1])
-            Dz = np.concatenate([Ds, ex])
-            As = (A * Dz[None, :]) / Dd[:, None]
-            Fs = F * Dz[None, :] / math.sqrt(cn)
-            ys = y * Dz[None, :]
+            As, Fs, ys = scaled(tr, A, F, y, extra)
             for ks in src_keys(tr):
-                blocks.append((tr, rs, rt, As, Fs, ys, extra, tau, ks, dst_key(tr)))
-                M = block(blocks[-1], P[ks], P[dst_key(tr)], tau, gam, "cvxpy")
+                kd = dst_key(tr)
+                blocks.append((tr, rs, rt, As, Fs, ys, extra, tau, ks, kd))
+                M = block(blocks[-1], P[ks], P[kd], tau, gam, "cvxpy")
                 lmis.append(0.5 * (M + M.T))
-    for md in base:
+    for md in ([] if moving else base):
         cons.append(P[md] >> delta * np.eye(lp.dim(mode_of(md))))
         if near is not None:
             if md not in near[0] or near[0][md].shape != (lp.dim(md), lp.dim(md)):
@@ -755,12 +837,15 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     def check():
         """The numpy re-check: ``P_s > 0`` and ``lambda_min(M) >= -margin / 2`` for every block, which
         proves ``V' <= V - cost - (margin / 2) |xi|^2`` (the solver's round-off absorbed by the margin)."""
-        Pv = {k: 0.5 * (P[k].value + P[k].value.T) for k in keys}
         gv = float(gam.value) if gam is not None else 0.0
+        if moving:
+            return check_moving(gv)
+        Pv = {k: 0.5 * (P[k].value + P[k].value.T) for k in keys}
         margins, failures = recheck([LmiCheck(f"P{k}", Pv[k], "pos") for k in keys])
         for bi, b in enumerate(blocks):
             tr, rs, rt, tau = b[0], b[1], b[2], b[7]
-            M = block(b, Pv[b[8]], Pv[b[9]], None if tau is None else float(tau.value), gv, "numpy")
+            tv = None if tau is None else float(tau.value)
+            M = block(b, Pv[b[8]], Pv[b[9]], tv, gv, "numpy")
             ev = float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
             what = (f"rho {rs:g}, rho^2 {rt:g}" if rho_model == "constant" and tr.new is not None
                     else f"rho {rs:g}/{rt:g}")
@@ -768,23 +853,106 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
             margins[name] = ev
             if ev < -0.5 * delta:
                 failures.append((name, -ev))
-        return Pv, gv, margins, failures
+        return Pv, gv, margins, failures, max_noise(lambda k: [Pv[k]])
 
-    # stage 1: the least bound
-    prob = cp.Problem(cp.Minimize(obj), cons + [M >> 0 for M in lmis])
-    status, secs = solve(prob)
-    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        raise InfeasibleError(f"receiver certificate: the LMIs are infeasible ({status}): no mode-dependent "
-                              f"quadratic decrease exists for {where}; nothing is proven")
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        raise SolverError(f"receiver certificate: solver status {status!r}; no bound is proven for {where}")
-    Pv, gv, margins, failures = check()
+    def max_noise(P_of):
+        """``t_q``: the largest ``tr(P_s Qd)`` over the modes of phase q (and, moving, over rho)."""
+        tq = np.zeros(lp.N)
+        for k in keys:
+            md = mode_of(k)
+            tq[md.phase] = max([tq[md.phase]] + [float(np.trace(Pk[:2 * n, :2 * n] @ Qs[md])) for Pk in P_of(k)])
+        return tq
+
+    def check_moving(gv):
+        """The re-check of a Lyapunov function moving with rho (module docstring): every block, and every
+        ``P_s(rho)``, is a matrix polynomial in rho (degrees 6 and 2), fitted from its values at Chebyshev nodes
+        (and checked at one more point), and proven positive on the whole piece by
+        :func:`netsus.control.matrix_polynomial.positive_on_interval`; ``t_q`` is the exact maximum of the
+        quadratic ``tr(P_s(rho) Qd)`` over the piece."""
+        def rho_of(x):
+            return mid + half * float(x)
+
+        def poly(value_at, degree, name):
+            nodes = chebyshev_nodes(degree + 1)
+            C = mpoly.fit([value_at(rho_of(x)) for x in nodes], nodes)
+            probe, direct = 0.3711, value_at(rho_of(0.3711))
+            gap = float(np.abs(mpoly.evaluate(C, probe) - direct).max())
+            if gap > 1e-7 * max(1.0, float(np.abs(direct).max())):
+                raise RuntimeError(f"receiver certificate: {name} is not a polynomial of degree {degree} in rho "
+                                   f"(off by {gap:.3g} at rho = {rho_of(probe):g}); a bug in the tick maps")
+            return C
+
+        pv = {k: (P[k].value, P1[k].value, P2[k].value) for k in keys}
+
+        def P_val(k, r):
+            M = pv[k][0] + r * pv[k][1] + r * r * pv[k][2]
+            return 0.5 * (M + M.T)
+
+        margins, failures = {}, []
+        worst.clear()
+        for k in keys:
+            ok, xw, lam = mpoly.positive_on_interval(poly(lambda r, k=k: P_val(k, r), 2, f"P{k}"))
+            margins[f"P{k}"] = lam
+            if not ok:
+                failures.append((f"P{k} at rho {rho_of(xw):.6g}", -lam))
+        maps: dict = {}
+        groups: dict = {}
+        for b in blocks:
+            groups.setdefault((b[0], b[8]), b)
+        for bi, ((tr, ks), b) in enumerate(groups.items()):
+            tau, kd = b[7], b[9]
+            tv = None if tau is None else float(tau.value)
+
+            def value_at(r, tr=tr, ks=ks, kd=kd, tv=tv):
+                if (tr, r) not in maps:
+                    A, F, y, extra, _u = tick_map(lp, tr, r, r)
+                    maps[(tr, r)] = (*scaled(tr, A, F, y, extra), extra)
+                As, Fs, ys, extra = maps[(tr, r)]
+                M = block((tr, r, r, As, Fs, ys, extra), P_val(ks, r), P_val(kd, r), tv, gv, "numpy")
+                return 0.5 * (M + M.T) + 0.5 * delta * np.eye(M.shape[0])
+
+            name = f"tick {bi} ({tr.src} -> {tr.dst}, rho in [{lo:g}, {hi:g}])"
+            ok, xw, lam = mpoly.positive_on_interval(poly(value_at, 6, name))
+            margins[name] = lam - 0.5 * delta
+            if not ok:
+                failures.append((f"{name} at rho {rho_of(xw):.6g}", 0.5 * delta - lam))
+                worst.append((0.5 * delta - lam, rho_of(xw)))
+
+        def over_rho(k):                                # the quadratic's maximum: at an end or its vertex
+            rs = [lo, hi]
+            a2 = float(np.trace(pv[k][2][:2 * n, :2 * n] @ Qs[mode_of(k)]))
+            a1 = float(np.trace(pv[k][1][:2 * n, :2 * n] @ Qs[mode_of(k)]))
+            if a2 != 0.0 and lo < -a1 / (2.0 * a2) < hi:
+                rs.append(-a1 / (2.0 * a2))
+            return [P_val(k, r) for r in rs]
+
+        Pm = {k: P_val(k, mid) for k in keys}
+        return Pm, gv, margins, failures, max_noise(over_rho)
+
+    # the least bound; a moving V that fails between its grid's points is asked there too (rho_refine rounds)
+    worst: list = []                                    # (violation, rho) of the blocks failing the re-check
+    secs, rounds = 0.0, 0
+    while True:
+        prob = cp.Problem(cp.Minimize(obj), cons + [M >> 0 for M in lmis])
+        status, took = solve(prob)
+        secs += took
+        if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+            raise InfeasibleError(f"receiver certificate: the LMIs are infeasible ({status}): no mode-dependent "
+                                  f"quadratic decrease exists for {where}; nothing is proven")
+        if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+            raise SolverError(f"receiver certificate: solver status {status!r}; no bound is proven for {where}")
+        Pv, gv, margins, failures, tq = check()
+        new = []
+        for _v, r in sorted(worst, reverse=True):       # the worst first, at most three new values a round
+            if len(new) < 3 and min(abs(r - g) for g in grid + new) > 1e-3 * (hi - lo):
+                new.append(r)
+        if not (failures and moving and new and rounds < rho_refine):
+            break
+        add_rhos(new)
+        grid += new
+        rounds += 1
     raise_on_failures(failures, "receiver certificate")
-    lam_proven = _decay(blocks, Pv, lp) if eps == 0 else None
-    tq = np.zeros(lp.N)
-    for k in keys:
-        md = mode_of(k)
-        tq[md.phase] = max(tq[md.phase], float(np.trace(Pv[k][:2 * n, :2 * n] @ Qs[md])))
+    lam_proven = _decay(blocks, Pv, lp) if eps == 0 and not moving else None
     ms = cn * (tq.sum() / lp.N + gv * Rs / lp.N) / ctrl.T + lp.noise_int / ctrl.T
     pas = math.sqrt(pas_ms)
     rms = math.sqrt(ms)
@@ -800,7 +968,9 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                                status=status, info={"margin_proven": delta / 2, "rho_range": [lo, hi],
                                                     "lyapunov": lyapunov, "coordinates": coordinates,
                                                     "silence": ctrl.silence, "trigger": trig_info,
-                                                    "rho_model": rho_model,
+                                                    "rho_model": rho_model, "rho_lyapunov": rho_lyapunov,
+                                                    "rho_grid": sorted(grid) if moving else None,
+                                                    "rho_refine_rounds": rounds,
                                                     "decay_per_tick": lam_proven,
                                                     "noise_per_phase": tq.tolist(), "sensor_noise_term": gv * Rs,
                                                     "cost_unit": cn, "noise_int": lp.noise_int},
@@ -982,7 +1152,7 @@ def certify_receiver_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1
 
     ``rho_range`` [dimensionless] is cut into ``pieces`` equal intervals ``[a_i, b_i]``, and
     :func:`certify_receiver` (``kwargs``: ``margin``, ``lyapunov``, ``solver``, ``coordinates``, ``trigger``,
-    ``epsilon``) proves
+    ``epsilon``, ``rho_model``, ``rho_lyapunov``, ``rho_grid``) proves
     each one with its own Lyapunov matrices. A constant rho lies in some piece, whose certificate
     covers every rho path in ``[a_i, b_i]`` (a constant one included): so every constant rho in the
     range, and every path that stays inside one piece, is exponentially stable for every FIFO delay

@@ -95,7 +95,7 @@ from .random_certificate import solve_lmi_problem
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA",
+__all__ = ["certify_receiver_trigger", "trigger_epsilon", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA",
            "dynamic_proof_epsilon"]
 
 #: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
@@ -127,6 +127,32 @@ RETRY_FACTOR = 3.0
 KEEP = 0.1
 
 
+def trigger_epsilon(ctrl, epsilon, periodic: bool) -> float:
+    """The trigger epsilon [dimensionless] a receiver certificate proves, and the checks both proofs share.
+
+    ``epsilon`` None takes the receiver's ``silence`` (its relative trigger's epsilon; 0 without a silence rule
+    when ``periodic``). A given ``epsilon`` must be a number in ``[0, 1)`` (``periodic``: 0 is periodic
+    transmission) or ``(0, 1)``; above 0 the receiver needs its silence rule (``silence`` and ``K_silence``), since
+    an unsent sample it never processes is not what the certificates model. Raises ``ValueError`` naming the
+    parameter, its value and the allowed range."""
+    has_rule = getattr(ctrl, "silence", None) is not None and getattr(ctrl, "K_silence", None) is not None
+    if epsilon is None:
+        if not has_rule and not periodic:
+            raise ValueError("the receiver has no silence rule (silence = None): an unsent sample is never "
+                             "processed, which this certificate does not model; build it with silence = the "
+                             "trigger's epsilon")
+        return float(ctrl.silence) if getattr(ctrl, "silence", None) is not None else 0.0
+    low = 0.0 if periodic else math.nextafter(0.0, 1.0)
+    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) or not (low <= epsilon < 1.0):
+        allowed = "[0, 1); 0: periodic transmission" if periodic else "(0, 1)"
+        raise ValueError(f"epsilon = {epsilon!r} (the trigger's, dimensionless) must be in {allowed}")
+    if epsilon > 0 and not has_rule:
+        raise ValueError("the receiver has no silence rule (silence = None): an unsent sample is never processed, "
+                         "which this certificate does not model; build it with silence set"
+                         + (", or epsilon = 0" if periodic else ""))
+    return float(epsilon)
+
+
 def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output: str = "wk", rho_range=(0.2, 1.0),
                              margin: float = 1e-5, sent_only: bool = False, trigger: str = "integral",
                              backend: str = "direct") -> ReceiverCertificate:
@@ -154,12 +180,7 @@ def certify_receiver_trigger(ctrl, problem, epsilon: float | None = None, output
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not (0.0 < margin < 0.1):
         raise ValueError(f"margin = {margin!r} (the decrease of V per tick asked for) must be in (0, 0.1)")
-    if getattr(ctrl, "silence", None) is None or getattr(ctrl, "K_silence", None) is None:
-        raise ValueError("the receiver has no silence rule (silence = None): an unsent sample is never processed, "
-                         "which this certificate does not model; build it with silence = the trigger's epsilon")
-    eps = float(ctrl.silence if epsilon is None else epsilon)
-    if not (0.0 < eps < 1.0):
-        raise ValueError(f"epsilon = {epsilon!r} (the relative trigger's, dimensionless) must be in (0, 1)")
+    eps = trigger_epsilon(ctrl, epsilon, periodic=False)
     if trigger not in TRIGGERS:
         raise ValueError(f"trigger = {trigger!r} is not allowed; use one of {TRIGGERS}")
     check_backend(backend)
