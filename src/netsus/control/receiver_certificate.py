@@ -697,16 +697,17 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     def dst_key(tr):
         return tr if path else tr.dst
 
-    def family(symmetric=True):
-        """One matrix variable per key (a mode's leading block of its phase's for ``lyapunov = "phase"``)."""
+    big = {}                                            # the largest mode of each tick phase
+    for md in modes:
+        big[md.phase] = max(big.get(md.phase, 0), lp.dim(md))
+
+    def family():
+        """One symmetric matrix variable per key (a mode's leading block of its phase's for ``"phase"``)."""
         if path:
-            return {k: cp.Variable((lp.dim(mode_of(k)), lp.dim(mode_of(k))), symmetric=symmetric) for k in keys}
+            return {k: cp.Variable((lp.dim(mode_of(k)), lp.dim(mode_of(k))), symmetric=True) for k in keys}
         if lyapunov == "mode":
-            return {md: cp.Variable((lp.dim(md), lp.dim(md)), symmetric=symmetric) for md in modes}
-        big = {}
-        for md in modes:
-            big[md.phase] = max(big.get(md.phase, 0), lp.dim(md))
-        Pq = {q: cp.Variable((d, d), symmetric=symmetric) for q, d in big.items()}
+            return {md: cp.Variable((lp.dim(md), lp.dim(md)), symmetric=True) for md in modes}
+        Pq = {q: cp.Variable((d, d), symmetric=True) for q, d in big.items()}
         return {md: Pq[md.phase][:lp.dim(md), :lp.dim(md)] for md in modes}
 
     if path:
@@ -714,23 +715,17 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     elif lyapunov == "mode":
         base = list(modes)
     else:
-        big = {}
-        for md in modes:
-            big[md.phase] = max(big.get(md.phase, 0), lp.dim(md))
         base = [max((md for md in modes if md.phase == q), key=lp.dim) for q in sorted(big)]
     # V at a constant rho: P0 + rho P1 + rho^2 P2 ("quadratic", asked on a grid of rho), or P0 alone
     P = family()
     P1, P2 = (family(), family()) if moving else (None, None)
 
-    def P_at(k, r, value=False):
-        if not moving:
-            return P[k].value if value else P[k]
-        if value:
-            return P[k].value + r * P1[k].value + r * r * P2[k].value
+    def P_at(k, r):
+        """The moving V's matrix of key ``k`` at ``rho = r`` (an expression in the unknowns)."""
         return P[k] + r * P1[k] + (r * r) * P2[k]
 
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    grid = [mid + half * float(x) for x in chebyshev_nodes(rho_grid)] if moving else [None]
+    grid = [mid + half * float(x) for x in chebyshev_nodes(rho_grid)] if moving else []
     t = cp.Variable(lp.N)
     gam = cp.Variable(nonneg=True) if lp.R > 0 else None
     cons, blocks, lmis = [], [], []
