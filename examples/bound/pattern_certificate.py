@@ -5,6 +5,7 @@ python examples/bound/pattern_certificate.py PROBLEM.toml RECEIVER.json [--piece
                                              [--lyapunov phase|mode|path] [--margin M[,M2..]] [--rho-model constant|path]
                                              [--rho-lyapunov fixed|quadratic] [--rho-grid G]
                                              [--trigger relative|integral|dynamic] [--epsilon EPS] [--out FILE.json]
+                                             [--split S] [--target T] [--jobs J]
 
 PROBLEM.toml is the design problem of the receiver route (examples/sound/*_problem_receiver.toml),
 RECEIVER.json its certificate (netsus design --out). Proves, piece by piece, a bound on the Wk RMS for every
@@ -15,13 +16,16 @@ compares it with passive. --rho-lyapunov quadratic lets the Lyapunov matrices mo
 little over a point. Without --trigger
 every sample is sent; with it, every sequence of sent and unsent samples the trigger admits with epsilon EPS
 (default the receiver's silence), the unsent ones used by the receiver's silence rule. Prints JSON; --out
-writes it.
+writes it. --split S halves a piece whose proof fails, or whose bound is above --target T (x passive), up to S
+times, and --jobs J proves J pieces at once (netsus.control.pattern_pieces; --rho-model constant only); the
+output is then that function's plain data, which join_pieces.py takes as it is.
 """
 import argparse
 import json
 import sys
 
 from netsus._io import atomic_write_json
+from netsus.control.pattern_pieces import certify_pattern_pieces
 from netsus.control.receiver_certificate import LYAPUNOV, RHO_LYAPUNOV, RHO_MODELS, certify_receiver_pieces
 from netsus.control.trigger_certificate import TRIGGERS
 from netsus.design import DesignError
@@ -49,7 +53,13 @@ def main():
     ap.add_argument("--trigger", choices=TRIGGERS, default=None)
     ap.add_argument("--epsilon", type=float, default=None)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--split", type=int, default=0, help="halvings of a piece that fails or misses --target")
+    ap.add_argument("--target", type=float, default=None, help="halve a proven piece above this bound (x passive)")
+    ap.add_argument("--jobs", type=int, default=1, help="pieces proven at once (processes)")
     a = ap.parse_args()
+    adaptive = a.split > 0 or a.target is not None or a.jobs > 1
+    if adaptive and a.rho_model != "constant":
+        ap.error("--split, --target and --jobs need --rho-model constant (netsus.control.pattern_pieces)")
     try:
         margins = tuple(float(v) for v in a.margin.split(","))
     except ValueError:
@@ -57,11 +67,16 @@ def main():
     try:
         bp, ctrl, (lo, hi) = load_receiver(a.problem, a.receiver, a.rho_min, a.rho_max)
         t = trigger_option(ctrl, a.receiver, a.trigger, a.epsilon)
-        trig = dict(epsilon=0.0) if t is None else dict(trigger=t["kind"], epsilon=t["epsilon"])
-        cert = certify_receiver_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, lyapunov=a.lyapunov,
-                                       margin=margins, rho_model=a.rho_model, rho_lyapunov=a.rho_lyapunov,
-                                       rho_grid=a.rho_grid, **trig)
-        out = {"proven": True, "certificate": cert.to_dict()}
+        if adaptive:
+            out = certify_pattern_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, split=a.split,
+                                         target=a.target, margin=margins, jobs=a.jobs, trigger=t, lyapunov=a.lyapunov,
+                                         rho_lyapunov=a.rho_lyapunov, rho_grid=a.rho_grid)
+        else:
+            trig = dict(epsilon=0.0) if t is None else dict(trigger=t["kind"], epsilon=t["epsilon"])
+            cert = certify_receiver_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, lyapunov=a.lyapunov,
+                                           margin=margins, rho_model=a.rho_model, rho_lyapunov=a.rho_lyapunov,
+                                           rho_grid=a.rho_grid, **trig)
+            out = {"proven": True, "certificate": cert.to_dict()}
     except DesignError as err:                      # infeasible, solver failure, failed re-check
         out = {"proven": False, "error": str(err)}
     except ValueError as err:                       # bad input: the library's message, without a traceback

@@ -145,6 +145,38 @@ def test_receiver_trigger_proof_covers_the_simulated_triggers(designed_behind_tr
         assert ratio <= trc["ratio"] * 1.01, (trig.label, ratio, trc["ratio"])
 
 
+@pytest.fixture(scope="module")
+def designed_every_pattern():
+    """The same, proven for every FIFO delay pattern (``trigger_proof_delays = "every_pattern"``; ~16 s)."""
+    return design(_short_delays(trigger_proof="dynamic", trigger_proof_pieces=1, trigger_proof_delays="every_pattern"))
+
+
+def test_receiver_trigger_proof_for_every_delay_pattern(designed_every_pattern):
+    """``[sound] trigger_proof_delays = "every_pattern"``: the trigger proof covers every FIFO delay pattern; its
+    bound lies above the exact figures of delay patterns with every sample sent (a sequence the trigger admits):
+    each constant delay (a periodic Lyapunov equation) and i.i.d. delays (the Markov-jump moments)."""
+    res = designed_every_pattern
+    c = res.certificate["certificate"]
+    trc = c["trigger_certificate"]
+    assert res.status == "certified" and trc["proven"] and trc["delay_model"] == "every_fifo_pattern"
+    assert trc["trigger"] == {"kind": "dynamic", "epsilon": res.controller.silence} and trc["target"] == 1.0
+    checks = res.certificate["checks"]
+    exact = [1.0 - r["wk_improvement_pct"] / 100.0 for r in checks["constant_delay"]["rows"]]
+    exact.append(checks["random_delay"]["rho_max"]["ratio"]["wk"])
+    assert max(exact) <= trc["ratio"] < 1.0 and trc["never_worse_than_passive"]
+    for kind in ("integral", "relative", "dynamic"):
+        assert c["triggers"][kind].startswith("certified for every FIFO delay pattern"), kind
+    assert "netsus.control.pattern_pieces" in c["statement"]
+    assert c["not_proven"][0].startswith("Event triggers are proven for every FIFO delay pattern")
+    with pytest.raises(ValueError, match="sound.trigger_proof_split = 2 needs trigger_proof_delays"):
+        SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_split=2)
+    with pytest.raises(ValueError, match="sound.trigger_proof_delays = 'worst'"):
+        SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_delays="worst")
+    with pytest.raises(ValueError, match="sound.trigger_proof_split = 7 must be an integer in"):
+        SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_delays="every_pattern",
+                     trigger_proof_split=7)
+
+
 def test_receiver_certificate_round_trip_and_simulation(designed, tmp_path):
     path = write_certificate(tmp_path / "rx.json", designed.certificate)
     back = load_controller(path)

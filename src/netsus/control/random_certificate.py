@@ -45,7 +45,7 @@ import numpy as np
 from .receiver_certificate import (CLARABEL_SETTINGS, ReceiverCertificate, _Coordinates, _cost_unit, _piece_cores,
                                    _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_random", "certify_receiver_random_pieces", "join_pieces", "JOIN_KEYS"]
+__all__ = ["certify_receiver_random", "certify_receiver_random_pieces", "join_pieces", "piece_pool", "JOIN_KEYS"]
 
 
 def certify_receiver_random(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), margin: float = 1e-5,
@@ -201,6 +201,20 @@ def _piece(args):
                                     margin=margin, trigger=trigger["kind"])
 
 
+def piece_pool(jobs: int):
+    """A pool whose ``map`` solves pieces in ``jobs`` processes (in this process for ``jobs = 1``).
+
+    Spawned, not forked: after a large solve the parent holds Clarabel's worker threads, and a forked child then
+    hangs (measured: the 2-5 ms test receiver, two pieces, a solve before the pool; session 23).
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if jobs > 1:
+        return ProcessPoolExecutor(max_workers=int(jobs), mp_context=multiprocessing.get_context("spawn"))
+    return _Inline()
+
+
 class _Inline:
     """``map`` in this process (the one-job case of a process pool)."""
 
@@ -230,9 +244,6 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     ``jobs > 1`` needs an ``if __name__ == "__main__":`` guard. Returns plain data (``pieces``: per piece the
     range, ratio, status, seconds); a piece that fails raises its ``DesignError``, naming the piece.
     """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     from ..design.errors import DesignError
 
     if trigger is not None:
@@ -254,10 +265,7 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     t0 = time.perf_counter()
     certs = []
     try:
-        # spawned, not forked: after a large solve the parent holds Clarabel's worker threads, and a forked child
-        # then hangs (measured: the 2-5 ms test receiver, two pieces, a solve before the pool; session 23)
-        with (ProcessPoolExecutor(max_workers=int(jobs), mp_context=multiprocessing.get_context("spawn"))
-              if jobs > 1 else _Inline()) as ex:
+        with piece_pool(jobs) as ex:
             for c in ex.map(_piece, tasks):
                 certs.append(c)
                 if progress is not None:

@@ -241,6 +241,9 @@ SOUND_BACKOFF = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.1)
 SOUND_ROUTES = ("lqg", "direct", "receiver")
 #: the event triggers ``[sound] trigger_proof`` can prove the receiver behind (netsus.control.trigger_certificate)
 SOUND_TRIGGER_PROOFS = ("integral", "relative", "dynamic")
+#: the delays ``[sound] trigger_proof`` covers: independent uniform (netsus.control.trigger_certificate) or every
+#: FIFO pattern in the delay interval (netsus.control.pattern_pieces)
+SOUND_TRIGGER_DELAYS = ("iid", "every_pattern")
 SOUND_TUNE_OBJECTIVES = ("worst", "mean")
 
 
@@ -318,6 +321,13 @@ class SoundOptions:
     trigger_proof_pieces : pieces of the effectiveness interval for ``trigger_proof`` (default 16; 3-6 min per
         piece on the fast network; on the paper network at epsilon 0.1 15-45 min and 8.9 GB per piece of width
         0.05, at epsilon 0.316 one rho alone 6 min and a piece of 0.05 did not finish in 30 min)
+    trigger_proof_delays : ``"iid"`` (default: independent uniform delays, as above) or ``"every_pattern"``:
+        every FIFO delay pattern in the delay interval, patterns chosen from the state included, every constant
+        rho (``netsus.control.pattern_pieces``, per-mode Lyapunov matrices; 1-10 min per piece on the fast
+        network, pieces 0.01-0.05 wide at epsilon 0.1; no proof for the paper receiver: its periodic
+        every-pattern bound is already above passive)
+    trigger_proof_split : ``"every_pattern"`` only: how many times a piece whose proof fails, or whose bound is
+        above passive, is halved and proven again (an integer in [0, 6]; default 0: the equal pieces only)
     proof_jobs : processes for the piece proofs ``random_delay_pieces`` and ``trigger_proof_pieces`` (default 1;
         each holds its own solve: 8.9 GB per paper-network trigger piece, so 2 fit in 23 GB)
     """
@@ -349,6 +359,8 @@ class SoundOptions:
     path_proof: tuple[float, ...] = ()
     trigger_proof: str | None = None
     trigger_proof_pieces: int = 16
+    trigger_proof_delays: str = "iid"
+    trigger_proof_split: int = 0
     proof_jobs: int = 1
 
     def __post_init__(self) -> None:
@@ -356,7 +368,7 @@ class SoundOptions:
             raise ValueError(f"sound.route = {self.route!r} is not known; allowed: {list(SOUND_ROUTES)}")
         for name, lo in (("order", 1), ("maxiter", 1), ("rho_pieces", 1), ("tune_delay_step", 1),
                          ("certify_order", 0), ("random_delay_pieces", 0), ("trigger_proof_pieces", 1),
-                         ("proof_jobs", 1)):
+                         ("trigger_proof_split", 0), ("proof_jobs", 1)):
             val = getattr(self, name)
             if isinstance(val, bool) or int(val) != val or val < lo:
                 raise ValueError(f"sound.{name} = {val!r} must be an integer >= {lo}")
@@ -420,6 +432,18 @@ class SoundOptions:
             if self.silence is None:
                 raise ValueError("sound.trigger_proof needs sound.silence (the trigger's epsilon, in (0, 1)): the "
                                  "proof is of the receiver that uses unsent samples by the silence rule")
+        if self.trigger_proof_delays not in SOUND_TRIGGER_DELAYS:
+            raise ValueError(f"sound.trigger_proof_delays = {self.trigger_proof_delays!r} is not known; allowed: "
+                             f"{list(SOUND_TRIGGER_DELAYS)}")
+        if self.trigger_proof_delays == "every_pattern":
+            if self.trigger_proof_pieces > 64:
+                raise ValueError(f"sound.trigger_proof_pieces = {self.trigger_proof_pieces} must be at most 64 with "
+                                 f"trigger_proof_delays = 'every_pattern' (trigger_proof_split halves them further)")
+            if self.trigger_proof_split > 6:
+                raise ValueError(f"sound.trigger_proof_split = {self.trigger_proof_split} must be an integer in [0, 6]")
+        elif self.trigger_proof_split:
+            raise ValueError(f"sound.trigger_proof_split = {self.trigger_proof_split} needs trigger_proof_delays = "
+                             f"'every_pattern' (the i.i.d. proof uses trigger_proof_pieces equal pieces)")
 
 
 @dataclass(frozen=True)

@@ -39,15 +39,16 @@ the two give the same force, sample for sample). Under an event trigger the rule
 trigger_proof = "integral"`` (or ``"relative"``, or ``"dynamic"``, which covers the dynamic trigger with
 any ``lam`` and ``theta``, with ``epsilon / sqrt(theta)`` in place of epsilon when ``theta < 1``, and the other two) proves that loop too, for i.i.d. uniform delays and every
 constant rho (:func:`netsus.control.trigger_certificate.certify_receiver_trigger` on ``trigger_proof_pieces``
-pieces, with epsilon = ``silence``); without it the triggered loop is validated by simulation only.
+pieces, with epsilon = ``silence``); ``trigger_proof_delays = "every_pattern"`` proves it for every FIFO delay
+pattern instead (:func:`netsus.control.pattern_pieces.certify_pattern_pieces`: a constant rho, per-mode
+Lyapunov matrices, pieces halved up to ``trigger_proof_split`` times where a proof fails or is above
+passive); without either the triggered loop is validated by simulation only.
 
 ``[faults] vertices`` (the DOFC polytope of eq. 20) are not used: the proof covers the whole
 effectiveness interval. ``design(..., certify=False)`` does not skip the proof: it is the design.
 
-Scope, stated in the certificate: periodic transmission for every delay pattern (behind a trigger
-``certify_receiver(..., trigger=...)`` proves these receivers at a constant rho, but its pieces of rho admit a
-rho switching every tick and are above passive already over [0.2, 0.225]: not run here),
-event triggers for i.i.d. delays only and only with ``trigger_proof``; a constant unknown fault when ``rho_pieces > 1``
+Scope, stated in the certificate: periodic transmission for every delay pattern, event triggers only with
+``trigger_proof`` (i.i.d. delays, or every delay pattern and a constant rho); a constant unknown fault when ``rho_pieces > 1``
 (``[faults] rate_max = 0`` is required then); no slow-fault (rate) claim (the dwell-time certificate
 of ``docs/bound.md`` section 11 proves rates far below the paper's rho(t) for these receivers, so it
 is left to ``examples/bound/receiver_certificate.py --overlap``).
@@ -189,6 +190,7 @@ def receiver_design(problem: DesignProblem):
     delays) and what :func:`certify_receiver_pieces` raises when the proof fails.
     """
     from ..bound.core import random_delay_solution
+    from ..control.pattern_pieces import certify_pattern_pieces
     from ..control.random_certificate import certify_receiver_random_pieces
     from ..control.random_delay import receiver_mean_squares
     from ..control.receiver_certificate import certify_receiver_pieces
@@ -255,9 +257,15 @@ def receiver_design(problem: DesignProblem):
     trigger_cert = None
     if opts.trigger_proof:
         # the receiver as built (with its silence rule), behind the trigger with epsilon = silence
-        trigger_cert = certify_receiver_random_pieces(ctrl, bp, "wk", (f.effectiveness_min, f.effectiveness_max),
-                                                      pieces=opts.trigger_proof_pieces, jobs=opts.proof_jobs,
-                                                      trigger={"kind": opts.trigger_proof, "epsilon": opts.silence})
+        trig = {"kind": opts.trigger_proof, "epsilon": opts.silence}
+        rho_range = (f.effectiveness_min, f.effectiveness_max)
+        if opts.trigger_proof_delays == "every_pattern":
+            trigger_cert = certify_pattern_pieces(ctrl, bp, "wk", rho_range, pieces=opts.trigger_proof_pieces,
+                                                  split=opts.trigger_proof_split, target=1.0, jobs=opts.proof_jobs,
+                                                  trigger=trig)
+        else:
+            trigger_cert = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range, pieces=opts.trigger_proof_pieces,
+                                                          jobs=opts.proof_jobs, trigger=trig)
     path_cert = None
     if opts.path_proof:
         from ..control.random_delay import path_summary, receiver_path_certificate
@@ -312,8 +320,9 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                  f"{rnd['claim']} ({'never worse than passive' if rnd['never_worse_than_passive'] else 'ABOVE passive'}).")
     trc = info.get("trigger_certificate")
     if trc is not None:
-        stmt += (f" And, by the mean-square LMI behind the event trigger of netsus.control.trigger_certificate "
-                 f"({len(trc['pieces'])} piece(s)), {trc['claim']} "
+        how = ("the every-delay-pattern LMI behind the event trigger of netsus.control.pattern_pieces"
+               if _every_pattern(trc) else "the mean-square LMI behind the event trigger of netsus.control.trigger_certificate")
+        stmt += (f" And, by {how} ({len(trc['pieces'])} piece(s)), {trc['claim']} "
                  f"({'never worse than passive' if trc['never_worse_than_passive'] else 'ABOVE passive'}).")
     pth = info.get("path_certificate")
     if pth is not None:
@@ -338,16 +347,17 @@ def receiver_certificate_dict(ctrl, problem: DesignProblem, info: dict) -> dict:
                                             f"which never fires with every sample sent on the FIFO channel, so the "
                                             f"proof is of this receiver)")
                          + " and is validated for them by simulation only ([sound] trigger_proof proves them for "
-                           "i.i.d. delays; examples/bound/pattern_certificate.py for every delay pattern at given "
-                           "rho).")
+                           "i.i.d. delays, with trigger_proof_delays = \"every_pattern\" for every delay pattern).")
     else:
         kind = trc["trigger"]["kind"]
-        triggers_line = (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} "
-                         f"({COVERED[kind]}), "
-                         f"not for every delay pattern in this certificate (examples/bound/pattern_certificate.py "
-                         f"proves that at given rho)" + ("." if kind == "dynamic" else
-                                                           "; the dynamic trigger is validated by simulation only "
-                                                           "([sound] trigger_proof = \"dynamic\" proves it)."))
+        triggers_line = ((f"Event triggers are proven for every FIFO delay pattern and epsilon <= {sil:g} "
+                          f"({COVERED[kind]}) at a constant rho only (a rho that moves between the proof's "
+                          f"{len(trc['pieces'])} pieces is not covered)") if _every_pattern(trc) else
+                         (f"Event triggers are proven only for i.i.d. uniform delays and epsilon <= {sil:g} "
+                          f"({COVERED[kind]}), not for every delay pattern in this certificate ([sound] "
+                          f"trigger_proof_delays = \"every_pattern\" proves that)"))
+        triggers_line += ("." if kind == "dynamic" else "; the dynamic trigger is validated by simulation only "
+                                                        "([sound] trigger_proof = \"dynamic\" proves it).")
     not_proven = [
         triggers_line,
         "A rho that moves between pieces is not covered (rho_pieces > 1); no rate of change is certified"
@@ -407,8 +417,10 @@ def _trigger_verdicts(trc: dict | None) -> dict:
            "integral": "NOT certified: the paper's windowed integral trigger is validated by simulation only"}
     if trc is not None:
         eps, kind = trc["trigger"]["epsilon"], trc["trigger"]["kind"]
-        verdict = (f"certified for i.i.d. uniform delays with epsilon <= {eps:g} (not for every delay pattern): Wk RMS "
-                   f"at most {trc['ratio']:.4f} x passive for every constant rho")
+        delays = ("every FIFO delay pattern" if _every_pattern(trc) else
+                  "i.i.d. uniform delays (not for every delay pattern)")
+        verdict = (f"certified for {delays} with epsilon <= {eps:g}: Wk RMS at most {trc['ratio']:.4f} x passive for "
+                   f"every constant rho")
         out["relative"] = verdict
         if kind in ("integral", "dynamic"):
             out["integral"] = verdict + " (window since the last sent sample, rhs the samples' sum, any h_M)"
@@ -416,3 +428,10 @@ def _trigger_verdicts(trc: dict | None) -> dict:
             out["dynamic"] = verdict + (f" (any lam; with theta < {DYNAMIC_MIN_THETA:g} the bound on epsilon is on "
                                         f"epsilon / sqrt(theta); internal variable starting at 0)")
     return out
+
+
+def _every_pattern(trc: dict) -> bool:
+    """Whether a trigger proof covers every FIFO delay pattern (netsus.control.pattern_pieces) or i.i.d. delays."""
+    from ..control.pattern_pieces import PATTERN_DELAY_MODEL
+
+    return trc.get("delay_model") == PATTERN_DELAY_MODEL
