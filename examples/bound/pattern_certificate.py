@@ -3,7 +3,7 @@
 
 python examples/bound/pattern_certificate.py PROBLEM.toml RECEIVER.json [--pieces K] [--rho-min R] [--rho-max R]
                                              [--lyapunov phase|mode|path] [--margin M[,M2..]] [--rho-model constant|path]
-                                             [--rho-lyapunov fixed|quadratic] [--rho-grid G]
+                                             [--rho-lyapunov fixed|linear|quadratic] [--rho-grid G]
                                              [--trigger relative|integral|dynamic] [--epsilon EPS] [--out FILE.json]
                                              [--split S] [--target T] [--jobs J]
 
@@ -12,8 +12,8 @@ RECEIVER.json its certificate (netsus design --out). Proves, piece by piece, a b
 FIFO delay pattern in the problem's delay interval and every constant rho in [R_min, R_max] (default the
 problem's; with --rho-model path every rho path inside each piece, constant over each controller tick), and
 compares it with passive. --rho-lyapunov quadratic lets the Lyapunov matrices move with a constant rho
-(P0 + rho P1 + rho^2 P2, asked at G Chebyshev points of each piece, proven on all of it): wide pieces then cost
-little over a point. Without --trigger
+(P0 + rho P1 + rho^2 P2, asked at G Chebyshev points of each piece, proven on all of it; linear: P0 + rho P1,
+a smaller SDP): on a small case a wide piece then proves its worst point's bound. Without --trigger
 every sample is sent; with it, every sequence of sent and unsent samples the trigger admits with epsilon EPS
 (default the receiver's silence), the unsent ones used by the receiver's silence rule. Prints JSON; --out
 writes it. --split S halves a piece whose proof fails, or whose bound is above --target T (x passive), up to S
@@ -47,9 +47,9 @@ def main():
                     help="constant (default: every constant rho in each piece) or path (every rho path inside a piece, "
                          "switching each tick)")
     ap.add_argument("--rho-lyapunov", choices=RHO_LYAPUNOV, default="fixed",
-                    help="fixed (default: one set of Lyapunov matrices per piece) or quadratic (moving with a "
+                    help="fixed (default: one set of Lyapunov matrices per piece), linear or quadratic (moving with a "
                          "constant rho; --rho-model constant only)")
-    ap.add_argument("--rho-grid", type=int, default=5, help="values of rho the solver is asked at (quadratic)")
+    ap.add_argument("--rho-grid", type=int, default=5, help="values of rho the solver is asked at (linear, quadratic)")
     ap.add_argument("--trigger", choices=TRIGGERS, default=None)
     ap.add_argument("--epsilon", type=float, default=None)
     ap.add_argument("--out", default=None)

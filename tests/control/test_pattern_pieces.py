@@ -9,7 +9,9 @@ that a proof takes seconds; the trigger's sequences still vary):
   (sending every sample is a sequence the trigger admits; ``constant_delay_check``, a periodic Lyapunov
   equation) and the brute-force switched loop behind the dynamic trigger (``test_pattern_trigger.run_switched``);
 * ``target`` keeps a proven piece above it once the halvings are spent and says so; ``join_pieces`` accepts the
-  result and gives the same bound; bad input is refused.
+  result and gives the same bound; bad input is refused;
+* Lyapunov matrices moving affinely with a constant rho (``rho_lyapunov = "linear"``) prove [0.9, 1] below one
+  fixed set, and above the exact periodic figures and the brute-force loop.
 """
 from __future__ import annotations
 
@@ -93,3 +95,29 @@ def test_bad_input(one_tick):
                       (dict(rho_range=(0.3, 0.2)), "rho_range")):
         with pytest.raises(ValueError, match=match):
             certify_pattern_pieces(ctrl, bp, **{"rho_range": (0.2, 0.3), **kw})
+
+
+@pytest.fixture(scope="module")
+def linear_and_fixed(one_tick):
+    """rho in [0.9, 1] with ``P(rho) = P0 + rho P1`` asked at three rho's (the re-check then finds a dip between
+    them and adds it: one refinement round; about 45 s) and with one fixed set of matrices (8 s)."""
+    ctrl, bp = one_tick
+    kw = dict(rho_range=(0.9, 1.0), rho_model="constant", lyapunov="mode", epsilon=0.1, trigger="dynamic")
+    return (rc.certify_receiver(ctrl, bp, rho_lyapunov="linear", rho_grid=3, **kw),
+            rc.certify_receiver(ctrl, bp, rho_lyapunov="fixed", **kw))
+
+
+def test_linear_lyapunov_is_no_worse_than_fixed_and_above_the_exact_figures(one_tick, linear_and_fixed):
+    """The fixed matrices are the case ``P1 = 0`` of the linear ones, so the linear bound is at most the fixed one
+    (here well below: 0.901 against 0.927); it stays above the exact periodic figures and the brute-force loop."""
+    ctrl, bp = one_tick
+    lin, fix = linear_and_fixed
+    assert lin.proven and lin.info["rho_lyapunov"] == "linear" and len(lin.info["rho_grid"]) >= 3
+    assert lin.ratio <= fix.ratio * (1 + 1e-6)
+    exact = [1.0 - x["wk_improvement_pct"] / 100.0 for x in constant_delay_check(ctrl, bp, rhos=(0.9, 0.95, 1.0))]
+    assert max(exact) <= lin.ratio
+    lp = rc.closed_loop(ctrl, bp)
+    d = bp.delay_ticks(bp.delay_max)
+    for rho in (0.9, 1.0):
+        ms, unsent = run_switched(lp, d, d, dynamic_trigger, seed=7, rho=rho, ticks=60_000)
+        assert unsent > 0.05 and ms <= lin.ms_bound

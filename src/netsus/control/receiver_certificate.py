@@ -76,7 +76,9 @@ definite for every rho of the piece, positive at one point and singular nowhere,
 real eigenvalues of its companion pencil (:mod:`netsus.control.matrix_polynomial`); the noise term takes the
 exact maximum of the quadratic ``tr(P_s(rho) Qd)``. A point that fails between the grid's points is an error
 (``RecheckError``, naming the rho), never a claim; a finer ``rho_grid`` asks the solver there. Each rho of the
-piece then has its own quadratic Lyapunov function, and the bound is the largest over the piece. The slack
+piece then has its own quadratic Lyapunov function, and the bound is the largest over the piece.
+``rho_lyapunov = "linear"`` drops ``P2`` (``P_s(rho) = P0 + rho P1``: blocks of degree 5, two matrices per mode
+instead of three, so a smaller SDP; it can prove no more than the quadratic one). The slack
 form that keeps such an LMI affine in rho (de Oliveira, Bernussou & Geromel, Systems & Control Letters 37(4),
 1999: a matrix ``G`` per destination, ``[[X, A' G'], [G A, G + G' - P_s'(rho)]]``, concave in ``(rho, rho^2)``, so
 the triangle's vertices would prove it) doubles every block: on the 1-2 tick case here (26-27 states, 45 blocks
@@ -529,9 +531,9 @@ LYAPUNOV = ("phase", "mode", "path")
 #: of a tick), or stay at one constant value (the triangle of :func:`constant_rho_vertices`)
 RHO_MODELS = ("path", "constant")
 
-#: how the Lyapunov matrices may depend on a constant rho: not at all, or quadratically (``rho_model = "constant"``
-#: only; module docstring, "A Lyapunov function moving with rho")
-RHO_LYAPUNOV = ("fixed", "quadratic")
+#: how the Lyapunov matrices may depend on a constant rho: not at all, affinely or quadratically (``rho_model =
+#: "constant"`` only; module docstring, "A Lyapunov function moving with rho")
+RHO_LYAPUNOV = ("fixed", "linear", "quadratic")
 
 
 def constant_rho_vertices(lo: float, hi: float) -> list[tuple[float, float]]:
@@ -600,9 +602,9 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
     ``rho_model``: ``"path"`` (every rho path in ``rho_range`` constant over each tick: the box of the two rho's
     of a tick) or ``"constant"`` (one constant rho in ``rho_range``: the triangle of :func:`constant_rho_vertices`,
     far less conservative over a wide range, module docstring); ``rho_lyapunov``: ``"fixed"`` (one set of
-    Lyapunov matrices for the whole ``rho_range``) or ``"quadratic"`` (``P(rho) = P0 + rho P1 + rho^2 P2``, for
-    ``rho_model = "constant"``, not with ``near``; module docstring, "A Lyapunov function moving with rho"), asked
-    at ``rho_grid`` (an integer in [3, 33]) Chebyshev points of ``rho_range`` and proven on all of it by the
+    Lyapunov matrices for the whole ``rho_range``), ``"linear"`` (``P(rho) = P0 + rho P1``) or ``"quadratic"``
+    (``P(rho) = P0 + rho P1 + rho^2 P2``); the last two for ``rho_model = "constant"``, not with ``near`` (module
+    docstring, "A Lyapunov function moving with rho"), asked at ``rho_grid`` (an integer in [3, 33]) Chebyshev points of ``rho_range`` and proven on all of it by the
     re-check; where that fails between the points, the re-check's worst rho's (at most three) are added and the
     LMIs solved again, up to ``rho_refine`` (an integer in [0, 5]) times (``info["rho_grid"]``, the points used,
     and ``info["rho_refine_rounds"]``); then ``lyapunov_matrices`` are ``P`` at the middle of the range and
@@ -642,10 +644,11 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         raise ValueError(f"rho_model = {rho_model!r} is not allowed; use one of {RHO_MODELS}")
     if rho_lyapunov not in RHO_LYAPUNOV:
         raise ValueError(f"rho_lyapunov = {rho_lyapunov!r} is not allowed; use one of {RHO_LYAPUNOV}")
-    moving = rho_lyapunov == "quadratic" and lo < hi
-    if rho_lyapunov == "quadratic" and (rho_model != "constant" or near is not None):
-        raise ValueError("rho_lyapunov = 'quadratic' needs rho_model = 'constant' (a Lyapunov function that moves "
-                         "with rho proves a rho that does not move) and near = None")
+    moving = rho_lyapunov != "fixed" and lo < hi
+    if rho_lyapunov != "fixed" and (rho_model != "constant" or near is not None):
+        raise ValueError(f"rho_lyapunov = {rho_lyapunov!r} needs rho_model = 'constant' (a Lyapunov function that "
+                         f"moves with rho proves a rho that does not move) and near = None")
+    p_degree = 2 if rho_lyapunov == "quadratic" else 1    # of P_s(rho); the blocks' is p_degree + 4
     if isinstance(rho_grid, bool) or not isinstance(rho_grid, (int, np.integer)) or not (3 <= rho_grid <= 33):
         raise ValueError(f"rho_grid = {rho_grid!r} (the values of rho the LMIs are asked at) must be an integer "
                          f"in [3, 33]")
@@ -716,13 +719,14 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         base = list(modes)
     else:
         base = [max((md for md in modes if md.phase == q), key=lp.dim) for q in sorted(big)]
-    # V at a constant rho: P0 + rho P1 + rho^2 P2 ("quadratic", asked on a grid of rho), or P0 alone
+    # V at a constant rho: P0 + rho P1 (+ rho^2 P2, "quadratic"), asked on a grid of rho, or P0 alone ("fixed")
     P = family()
-    P1, P2 = (family(), family()) if moving else (None, None)
+    P1 = family() if moving else None
+    P2 = family() if moving and p_degree == 2 else None
 
     def P_at(k, r):
         """The moving V's matrix of key ``k`` at ``rho = r`` (an expression in the unknowns)."""
-        return P[k] + r * P1[k] + (r * r) * P2[k]
+        return P[k] + r * P1[k] + ((r * r) * P2[k] if P2 is not None else 0)
 
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     grid = [mid + half * float(x) for x in chebyshev_nodes(rho_grid)] if moving else []
@@ -860,7 +864,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
 
     def check_moving(gv):
         """The re-check of a Lyapunov function moving with rho (module docstring): every block, and every
-        ``P_s(rho)``, is a matrix polynomial in rho (degrees 6 and 2), fitted from its values at Chebyshev nodes
+        ``P_s(rho)``, is a matrix polynomial in rho (degrees 6 and 2; "linear": 5 and 1), fitted from its values at Chebyshev nodes
         (and checked at one more point), and proven positive on the whole piece by
         :func:`netsus.control.matrix_polynomial.positive_on_interval`; ``t_q`` is the exact maximum of the
         quadratic ``tr(P_s(rho) Qd)`` over the piece."""
@@ -877,7 +881,8 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                                    f"(off by {gap:.3g} at rho = {rho_of(probe):g}); a bug in the tick maps")
             return C
 
-        pv = {k: (P[k].value, P1[k].value, P2[k].value) for k in keys}
+        pv = {k: (P[k].value, P1[k].value, P2[k].value if P2 is not None else np.zeros_like(P[k].value))
+              for k in keys}
 
         def P_val(k, r):
             M = pv[k][0] + r * pv[k][1] + r * r * pv[k][2]
@@ -886,7 +891,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
         margins, failures = {}, []
         worst.clear()
         for k in keys:
-            ok, xw, lam = mpoly.positive_on_interval(poly(lambda r, k=k: P_val(k, r), 2, f"P{k}"))
+            ok, xw, lam = mpoly.positive_on_interval(poly(lambda r, k=k: P_val(k, r), p_degree, f"P{k}"))
             margins[f"P{k}"] = lam
             if not ok:
                 failures.append((f"P{k} at rho {rho_of(xw):.6g}", -lam))
@@ -907,7 +912,7 @@ def certify_receiver(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.0), ma
                 return 0.5 * (M + M.T) + 0.5 * delta * np.eye(M.shape[0])
 
             name = f"tick {bi} ({tr.src} -> {tr.dst}, rho in [{lo:g}, {hi:g}])"
-            ok, xw, lam = mpoly.positive_on_interval(poly(value_at, 6, name))
+            ok, xw, lam = mpoly.positive_on_interval(poly(value_at, p_degree + 4, name))
             margins[name] = lam - 0.5 * delta
             if not ok:
                 failures.append((f"{name} at rho {rho_of(xw):.6g}", 0.5 * delta - lam))
