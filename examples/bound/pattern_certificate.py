@@ -70,7 +70,10 @@ def main():
         if adaptive:
             out = certify_pattern_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, split=a.split,
                                          target=a.target, margin=margins, jobs=a.jobs, trigger=t, lyapunov=a.lyapunov,
-                                         rho_lyapunov=a.rho_lyapunov, rho_grid=a.rho_grid)
+                                         rho_lyapunov=a.rho_lyapunov, rho_grid=a.rho_grid,
+                                         progress=lambda c: print(f"proven: rho in {c.info['rho_range']}, "
+                                                                  f"{c.ratio:.4f} x passive ({c.solve_s:.0f} s)",
+                                                                  file=sys.stderr, flush=True))
         else:
             trig = dict(epsilon=0.0) if t is None else dict(trigger=t["kind"], epsilon=t["epsilon"])
             cert = certify_receiver_pieces(ctrl, bp, "wk", rho_range=(lo, hi), pieces=a.pieces, lyapunov=a.lyapunov,
