@@ -8,9 +8,10 @@ The shipped fast receiver (``examples/sound/fast_receiver_design.json``) for eve
 
 * ``point`` (the baseline): ``certify_receiver`` at the constant rho ``--rho-min`` alone (one set of matrices);
 * ``piece``: ``certify_receiver(..., rho_model="constant", rho_lyapunov="quadratic", rho_grid=5)`` over
-  [``--rho-min``, ``--rho-max``] (``P0 + rho P1 + rho^2 P2``, proven on the whole piece by the re-check).
+  [``--rho-min``, ``--rho-max``] (``P0 + rho P1 + rho^2 P2``, proven on the whole piece by the re-check);
+* ``linear``: the same with ``rho_lyapunov="linear"`` (``P0 + rho P1``, session 26).
 
-Reports seconds, LMIs and the proven Wk ratio of each, and the time ratio (nothing is asserted). The default
+Reports seconds, LMIs and the proven Wk ratio of each, and the time ratios to the point (nothing is asserted). The default
 delay range (1-2 ticks) keeps it to about 2 minutes; the full 2-10 ms range takes about 20 min a solve and
 12.8 GB (docs/design-sound-receiver.md, last section).
 """
@@ -34,13 +35,15 @@ def run(delay_max: float = 0.005, lo: float = 0.9, hi: float = 1.0, repeat: int 
                              delay_max=delay_max)
     kw = dict(lyapunov="mode", epsilon=0.1, trigger="dynamic")
     t_pt, pt = _best(lambda: certify_receiver(ctrl, bp, rho_range=(lo, lo), **kw), repeat)
-    t_pc, pc = _best(lambda: certify_receiver(ctrl, bp, rho_range=(lo, hi), rho_model="constant",
-                                              rho_lyapunov="quadratic", rho_grid=5, **kw), repeat)
-    return {"delay_max_s": delay_max, "rho_range": [lo, hi],
-            "point": {"seconds": t_pt, "lmis": pt.lmis, "ratio": pt.ratio},
-            "piece": {"seconds": t_pc, "lmis": pc.lmis, "ratio": pc.ratio, "rho_grid": pc.info["rho_grid"],
-                      "refine_rounds": pc.info["rho_refine_rounds"]},
-            "time_ratio": t_pc / t_pt}
+    out = {"delay_max_s": delay_max, "rho_range": [lo, hi],
+           "point": {"seconds": t_pt, "lmis": pt.lmis, "ratio": pt.ratio}}
+    for key, form in (("piece", "quadratic"), ("linear", "linear")):
+        t_pc, pc = _best(lambda: certify_receiver(ctrl, bp, rho_range=(lo, hi), rho_model="constant",
+                                                  rho_lyapunov=form, rho_grid=5, **kw), repeat)
+        out[key] = {"seconds": t_pc, "lmis": pc.lmis, "ratio": pc.ratio, "rho_grid": pc.info["rho_grid"],
+                    "refine_rounds": pc.info["rho_refine_rounds"], "time_ratio": t_pc / t_pt}
+    out["time_ratio"] = out["piece"]["time_ratio"]
+    return out
 
 
 if __name__ == "__main__":

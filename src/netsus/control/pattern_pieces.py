@@ -87,11 +87,10 @@ def certify_pattern_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.
         raise ValueError(f"rho_range = {rho_range!r} (dimensionless) must satisfy 0 < rho_min <= rho_max")
     margins = tuple(margin) if isinstance(margin, (tuple, list)) else (margin,)
     kwargs = dict(lyapunov=lyapunov, rho_model="constant", rho_lyapunov=rho_lyapunov, rho_grid=rho_grid)
-    kwargs.update(epsilon=0.0) if trigger is None else kwargs.update(trigger=trigger["kind"], epsilon=trigger["epsilon"])
-    if trigger is None and ctrl.silence is not None:
-        import dataclasses
-
-        ctrl = dataclasses.replace(ctrl, silence=None, K_silence=None)   # every sample sent: the rule never fires
+    if trigger is None:                                 # every sample sent: the silence rule never fires
+        kwargs["epsilon"] = 0.0
+    else:
+        kwargs.update(trigger=trigger["kind"], epsilon=float(trigger["epsilon"]))
 
     t0 = time.perf_counter()
     todo = [(a, b, 0) for a, b in _piece_cores(lo, hi, pieces)]
