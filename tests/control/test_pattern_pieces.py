@@ -15,28 +15,21 @@ that a proof takes seconds; the trigger's sequences still vary):
 """
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
-from test_pattern_trigger import dynamic_trigger, run_switched
+from test_pattern_trigger import dynamic_trigger, run_switched, shipped_fast_receiver
 
-from netsus.control import load_controller
 from netsus.control import receiver_certificate as rc
 from netsus.control.pattern_pieces import PATTERN_DELAY_MODEL, certify_pattern_pieces
 from netsus.control.random_certificate import join_pieces
 from netsus.control.timestamped import constant_delay_check
-from netsus.design import load_problem
 from netsus.design.errors import DesignError
-from netsus.design.sound_receiver import bound_problem
 
 TRIG = {"kind": "dynamic", "epsilon": 0.1}
 
 
 @pytest.fixture(scope="module")
 def one_tick():
-    ctrl = load_controller("examples/sound/fast_receiver_design.json")
-    bp = bound_problem(load_problem("examples/sound/fast_problem_receiver.toml"))
-    return ctrl, dataclasses.replace(bp, delay_max=0.0025)
+    return shipped_fast_receiver(0.0025)
 
 
 @pytest.fixture(scope="module")

@@ -34,15 +34,21 @@ EPS = 0.1
 GRID = 5      # the values of rho the moving-Lyapunov solve is asked at
 
 
+def shipped_fast_receiver(delay_max: float):
+    """The shipped fast receiver (designed for delays in [2, 10] ms) and its bound problem with the delays cut to
+    [2 ms, ``delay_max``]: ``(ctrl, problem)``."""
+    ctrl = load_controller("examples/sound/fast_receiver_design.json")
+    bp = bound_problem(load_problem("examples/sound/fast_problem_receiver.toml"))
+    return ctrl, dataclasses.replace(bp, delay_max=delay_max)
+
+
 @pytest.fixture(scope="module")
 def fast():
     """The shipped fast receiver (designed for delays in [2, 10] ms), proven here for delays in [2, 5] ms: one
     or two controller ticks of 2.5 ms, so the FIFO patterns still vary (a delay of 1 or 2 ticks, samples
     overtaking none), at a seventh of the cost of the full range (about 13 s a proof instead of 85 s). The full
     range is what ``examples/bound/pattern_certificate.py`` proves (docs/design-sound-receiver.md)."""
-    ctrl = load_controller("examples/sound/fast_receiver_design.json")
-    bp = bound_problem(load_problem("examples/sound/fast_problem_receiver.toml"))
-    return ctrl, dataclasses.replace(bp, delay_max=0.005)
+    return shipped_fast_receiver(0.005)
 
 
 @pytest.fixture(scope="module")
