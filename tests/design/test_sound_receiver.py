@@ -160,6 +160,7 @@ def test_receiver_trigger_proof_for_every_delay_pattern(designed_every_pattern):
     trc = c["trigger_certificate"]
     assert res.status == "certified" and trc["proven"] and trc["delay_model"] == "every_fifo_pattern"
     assert trc["trigger"] == {"kind": "dynamic", "epsilon": res.controller.silence} and trc["target"] == 1.0
+    assert trc["rho_lyapunov"] == "linear"                  # the default; one rho here, so one fixed set in effect
     checks = res.certificate["checks"]
     exact = [1.0 - r["wk_improvement_pct"] / 100.0 for r in checks["constant_delay"]["rows"]]
     exact.append(checks["random_delay"]["rho_max"]["ratio"]["wk"])
@@ -172,6 +173,9 @@ def test_receiver_trigger_proof_for_every_delay_pattern(designed_every_pattern):
         SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_split=2)
     with pytest.raises(ValueError, match="sound.trigger_proof_delays = 'worst'"):
         SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_delays="worst")
+    with pytest.raises(ValueError, match="sound.trigger_proof_lyapunov = 'affine'"):
+        SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_delays="every_pattern",
+                     trigger_proof_lyapunov="affine")
     with pytest.raises(ValueError, match="sound.trigger_proof_split = 7 must be an integer in"):
         SoundOptions(route="receiver", trigger_proof="dynamic", silence=0.3, trigger_proof_delays="every_pattern",
                      trigger_proof_split=7)

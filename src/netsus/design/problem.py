@@ -244,6 +244,8 @@ SOUND_TRIGGER_PROOFS = ("integral", "relative", "dynamic")
 #: the delays ``[sound] trigger_proof`` covers: independent uniform (netsus.control.trigger_certificate) or every
 #: FIFO pattern in the delay interval (netsus.control.pattern_pieces)
 SOUND_TRIGGER_DELAYS = ("iid", "every_pattern")
+#: how the every-pattern trigger proof's Lyapunov matrices move with a constant rho (netsus.control.receiver_certificate)
+SOUND_TRIGGER_LYAPUNOV = ("fixed", "linear", "quadratic")
 SOUND_TUNE_OBJECTIVES = ("worst", "mean")
 
 
@@ -328,6 +330,10 @@ class SoundOptions:
         every-pattern bound is already above passive)
     trigger_proof_split : ``"every_pattern"`` only: how many times a piece whose proof fails, or whose bound is
         above passive, is halved and proven again (an integer in [0, 6]; default 0: the equal pieces only)
+    trigger_proof_lyapunov : ``"every_pattern"`` only: how its Lyapunov matrices depend on the constant rho of a
+        piece: ``"linear"`` (default, ``P0 + rho P1``: on the fast receiver a piece 0.1 wide proves its worst
+        point's bound, 18.5 min and 9.2 GB a piece), ``"quadratic"`` or ``"fixed"`` (one set per piece: a third of
+        the memory, but pieces 0.01-0.05 wide)
     proof_jobs : processes for the piece proofs ``random_delay_pieces`` and ``trigger_proof_pieces`` (default 1;
         each holds its own solve: 8.9 GB per paper-network trigger piece, so 2 fit in 23 GB)
     """
@@ -361,6 +367,7 @@ class SoundOptions:
     trigger_proof_pieces: int = 16
     trigger_proof_delays: str = "iid"
     trigger_proof_split: int = 0
+    trigger_proof_lyapunov: str = "linear"
     proof_jobs: int = 1
 
     def __post_init__(self) -> None:
@@ -441,7 +448,10 @@ class SoundOptions:
                                  f"trigger_proof_delays = 'every_pattern' (trigger_proof_split halves them further)")
             if self.trigger_proof_split > 6:
                 raise ValueError(f"sound.trigger_proof_split = {self.trigger_proof_split} must be an integer in [0, 6]")
-        elif self.trigger_proof_split:
+        if self.trigger_proof_lyapunov not in SOUND_TRIGGER_LYAPUNOV:
+            raise ValueError(f"sound.trigger_proof_lyapunov = {self.trigger_proof_lyapunov!r} is not known; allowed: "
+                             f"{list(SOUND_TRIGGER_LYAPUNOV)}")
+        if self.trigger_proof_delays != "every_pattern" and self.trigger_proof_split:
             raise ValueError(f"sound.trigger_proof_split = {self.trigger_proof_split} needs trigger_proof_delays = "
                              f"'every_pattern' (the i.i.d. proof uses trigger_proof_pieces equal pieces)")
 

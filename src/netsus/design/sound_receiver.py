@@ -41,8 +41,8 @@ any ``lam`` and ``theta``, with ``epsilon / sqrt(theta)`` in place of epsilon wh
 constant rho (:func:`netsus.control.trigger_certificate.certify_receiver_trigger` on ``trigger_proof_pieces``
 pieces, with epsilon = ``silence``); ``trigger_proof_delays = "every_pattern"`` proves it for every FIFO delay
 pattern instead (:func:`netsus.control.pattern_pieces.certify_pattern_pieces`: a constant rho, per-mode
-Lyapunov matrices, pieces halved up to ``trigger_proof_split`` times where a proof fails or is above
-passive); without either the triggered loop is validated by simulation only.
+Lyapunov matrices moving with it as ``trigger_proof_lyapunov`` says, pieces halved up to ``trigger_proof_split``
+times where a proof fails or is above passive); without either the triggered loop is validated by simulation only.
 
 ``[faults] vertices`` (the DOFC polytope of eq. 20) are not used: the proof covers the whole
 effectiveness interval. ``design(..., certify=False)`` does not skip the proof: it is the design.
@@ -262,7 +262,7 @@ def receiver_design(problem: DesignProblem):
         if opts.trigger_proof_delays == "every_pattern":
             trigger_cert = certify_pattern_pieces(ctrl, bp, "wk", rho_range, pieces=opts.trigger_proof_pieces,
                                                   split=opts.trigger_proof_split, target=1.0, jobs=opts.proof_jobs,
-                                                  trigger=trig)
+                                                  trigger=trig, rho_lyapunov=opts.trigger_proof_lyapunov)
         else:
             trigger_cert = certify_receiver_random_pieces(ctrl, bp, "wk", rho_range, pieces=opts.trigger_proof_pieces,
                                                           jobs=opts.proof_jobs, trigger=trig)
