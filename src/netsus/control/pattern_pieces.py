@@ -26,10 +26,12 @@ import time
 from .random_certificate import piece_pool
 from .receiver_certificate import _piece_cores, _stability_words, _trigger_words, certify_receiver_pieces
 
-__all__ = ["certify_pattern_pieces", "PATTERN_DELAY_MODEL"]
+__all__ = ["certify_pattern_pieces", "PATTERN_DELAY_MODEL", "MAX_PIECES", "MAX_SPLIT"]
 
 #: the ``delay_model`` of these results (:data:`netsus.control.random_certificate.JOIN_KEYS`)
 PATTERN_DELAY_MODEL = "every_fifo_pattern"
+#: the most equal pieces to start from, and the most halvings of one piece
+MAX_PIECES, MAX_SPLIT = 64, 6
 
 
 def _prove(args):
@@ -69,14 +71,10 @@ def certify_pattern_pieces(ctrl, problem, output: str = "wk", rho_range=(0.2, 1.
     after them is kept (its bound is proven) and the result says so (``target_met``).
     """
     from ..design.errors import DesignError
-    from .trigger_certificate import TRIGGERS
+    from .trigger_certificate import check_trigger_option
 
-    if trigger is not None and not (isinstance(trigger, dict) and set(trigger) == {"kind", "epsilon"}
-                                    and trigger["kind"] in TRIGGERS and isinstance(trigger["epsilon"], (int, float))
-                                    and not isinstance(trigger["epsilon"], bool) and 0.0 < trigger["epsilon"] < 1.0):
-        raise ValueError(f"trigger = {trigger!r}: use None (every sample sent) or {{'kind': one of {TRIGGERS}, "
-                         f"'epsilon': a number in (0, 1)}}")
-    for name, val, top in (("pieces", pieces, 64), ("split", split, 6), ("jobs", jobs, 64)):
+    check_trigger_option(trigger)
+    for name, val, top in (("pieces", pieces, MAX_PIECES), ("split", split, MAX_SPLIT), ("jobs", jobs, 64)):
         low = 0 if name == "split" else 1
         if isinstance(val, bool) or not isinstance(val, int) or not (low <= val <= top):
             raise ValueError(f"{name} = {val!r} must be an integer in [{low}, {top}]")

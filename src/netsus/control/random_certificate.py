@@ -246,13 +246,9 @@ def certify_receiver_random_pieces(ctrl, problem, output: str = "wk", rho_range=
     """
     from ..design.errors import DesignError
 
-    if trigger is not None:
-        from .trigger_certificate import TRIGGERS
+    from .trigger_certificate import check_trigger_option
 
-        if not (isinstance(trigger, dict) and set(trigger) == {"kind", "epsilon"} and trigger["kind"] in TRIGGERS
-                and isinstance(trigger["epsilon"], (int, float)) and 0.0 < trigger["epsilon"] < 1.0):
-            raise ValueError(f"trigger = {trigger!r}: use None (every sample sent) or {{'kind': one of {TRIGGERS}, "
-                             f"'epsilon': a number in (0, 1)}}")
+    check_trigger_option(trigger)
 
     if isinstance(pieces, bool) or not isinstance(pieces, (int, np.integer)) or not (1 <= pieces <= 200):
         raise ValueError(f"pieces = {pieces!r} must be an integer in [1, 200]")

@@ -95,7 +95,7 @@ from .random_certificate import solve_lmi_problem
 from .receiver_certificate import (Mode, ReceiverCertificate, Transition, _Coordinates,
                                    _cost_unit, _scales, automaton, closed_loop, tick_map)
 
-__all__ = ["certify_receiver_trigger", "trigger_epsilon", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA",
+__all__ = ["certify_receiver_trigger", "trigger_epsilon", "check_trigger_option", "proof_covers", "TRIGGERS", "SUMMED", "COVERED", "DYNAMIC_MIN_THETA",
            "dynamic_proof_epsilon"]
 
 #: which sector the certificate asks for: per sample (the relative trigger: one multiplier per LMI), summed
@@ -125,6 +125,18 @@ RETRY_FACTOR = 3.0
 #: margin`` in every inequality, which proves each with the decrease ``margin + lambda_min >= KEEP margin`` in
 #: the state and a multiplier of ``e^2`` at most ``tau`` (``info["margin_proven"]``)
 KEEP = 0.1
+
+
+def check_trigger_option(trigger) -> None:
+    """Refuse a piece proof's ``trigger`` option unless it is None (every sample sent) or ``{"kind": one of
+    :data:`TRIGGERS`, "epsilon": a number in (0, 1)}`` (``ValueError`` naming the allowed form)."""
+    if trigger is None:
+        return
+    eps = trigger.get("epsilon") if isinstance(trigger, dict) else None
+    if not (isinstance(trigger, dict) and set(trigger) == {"kind", "epsilon"} and trigger["kind"] in TRIGGERS
+            and isinstance(eps, (int, float)) and not isinstance(eps, bool) and 0.0 < eps < 1.0):
+        raise ValueError(f"trigger = {trigger!r}: use None (every sample sent) or {{'kind': one of {TRIGGERS}, "
+                         f"'epsilon': a number in (0, 1)}}")
 
 
 def trigger_epsilon(ctrl, epsilon, periodic: bool) -> float:

@@ -443,11 +443,14 @@ class SoundOptions:
             raise ValueError(f"sound.trigger_proof_delays = {self.trigger_proof_delays!r} is not known; allowed: "
                              f"{list(SOUND_TRIGGER_DELAYS)}")
         if self.trigger_proof_delays == "every_pattern":
-            if self.trigger_proof_pieces > 64:
-                raise ValueError(f"sound.trigger_proof_pieces = {self.trigger_proof_pieces} must be at most 64 with "
-                                 f"trigger_proof_delays = 'every_pattern' (trigger_proof_split halves them further)")
-            if self.trigger_proof_split > 6:
-                raise ValueError(f"sound.trigger_proof_split = {self.trigger_proof_split} must be an integer in [0, 6]")
+            from ..control.pattern_pieces import MAX_PIECES, MAX_SPLIT
+
+            if self.trigger_proof_pieces > MAX_PIECES:
+                raise ValueError(f"sound.trigger_proof_pieces = {self.trigger_proof_pieces} must be at most {MAX_PIECES} "
+                                 f"with trigger_proof_delays = 'every_pattern' (trigger_proof_split halves them further)")
+            if self.trigger_proof_split > MAX_SPLIT:
+                raise ValueError(f"sound.trigger_proof_split = {self.trigger_proof_split} must be an integer in "
+                                 f"[0, {MAX_SPLIT}]")
         if self.trigger_proof_lyapunov not in SOUND_TRIGGER_LYAPUNOV:
             raise ValueError(f"sound.trigger_proof_lyapunov = {self.trigger_proof_lyapunov!r} is not known; allowed: "
                              f"{list(SOUND_TRIGGER_LYAPUNOV)}")
